@@ -1,0 +1,51 @@
+"""The prescribed arm motion (20) and the figures' arm angle phi_Arm <-> phi0 mapping."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from fallenv._jit import kernel
+from fallenv.parameters import BodyParameters
+from fallenv.validation import check_range
+
+
+@kernel
+def exponential_profile(phi0: float, lam: float, t: float) -> tuple[float, float, float]:
+    """(phi2, phi2', phi2'') at time t of phi2(t) = phi0 (1 - exp(-lam t)), (20)."""
+    e = np.exp(-lam * t)
+    return phi0 * (1.0 - e), phi0 * lam * e, -phi0 * lam * lam * e
+
+
+def phi0_from_arm_angle(arm_angle_deg: float, body: BodyParameters | None = None) -> float:
+    """rad, phi0 for the figures' arm angle phi_Arm (degrees from the vertical at touchdown).
+
+    With the arm at phi0 and the hand on the ground (y = 0), the arm makes phi_Arm with the
+    ground's normal: l1 sin(phi1c) = l2 cos(phi_Arm), so phi0 = pi/2 + phi_Arm - phi1c.
+    """
+    body = body or BodyParameters()
+    arm = math.radians(check_range("arm_angle_deg", arm_angle_deg, 0.0, 89.0))
+    phi1c = math.asin(body.l2 / body.l1 * math.cos(arm))
+    return math.pi / 2 + arm - phi1c
+
+
+def arm_angle_from_phi0(phi0: float, body: BodyParameters | None = None) -> float:
+    """Degrees, the inverse of ``phi0_from_arm_angle``: law of sines in the feet-shoulder-hand
+    triangle gives sin(phi1c) = l2 sin(phi0) / x0 with x0 of (22)."""
+    body = body or BodyParameters()
+    phi0 = check_range("phi0", phi0, 0.0, math.pi, low_open=True, high_open=True)
+    x0 = math.sqrt(body.l1**2 + body.l2**2 - 2 * body.l1 * body.l2 * math.cos(phi0))
+    phi1c = math.asin(body.l2 * math.sin(phi0) / x0)
+    return math.degrees(phi0 + phi1c - math.pi / 2)
+
+
+def resolve_phi0(
+    arm_angle_deg: float | None, phi0: float | None, body: BodyParameters | None = None
+) -> float:
+    """rad, phi0 from whichever of the two was given (phi0 wins when both are)."""
+    if phi0 is not None:
+        return check_range("phi0", phi0, 0.0, math.pi, low_open=True, high_open=True)
+    if arm_angle_deg is None:
+        raise ValueError("give arm_angle_deg (degrees, [0, 89]) or phi0 (radians, (0, pi))")
+    return phi0_from_arm_angle(arm_angle_deg, body)

@@ -1,0 +1,105 @@
+"""Newton-Euler equations of motion (5)-(19), as printed and corrected, and their two drives.
+
+Both equations (14) and (15), after substituting the joint forces (16)-(19), are affine in the
+unknowns (phi1'', phi2'', M2z). Each drive picks two of them as unknowns and solves the 2x2 linear
+system exactly, by evaluating the residuals at the origin and at unit vectors (an exact linear
+elimination, so the residual function stays the single statement of the equations).
+
+``m.consistent`` False: as printed. True: body 2's absolute angular acceleration phi1'' + phi2''
+in (15) and the reaction +c2 phi2' of the joint-2 damping on body 1 in (14).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fallenv._jit import kernel
+from fallenv.kinematics import centre_of_mass_accelerations
+
+
+@kernel
+def joint_forces(
+    m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy
+) -> tuple[float, float, float, float]:
+    """N, (P_x, P_y, R_x, R_y): shoulder joint force (16)-(17) and feet reaction (18)-(19)."""
+    ddx1, ddy1, ddx2, ddy2 = centre_of_mass_accelerations(
+        m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2
+    )
+    px = fx - m.m2 * ddx2
+    py = fy - m.m2 * ddy2 - m.m2 * m.g
+    rx = m.m1 * ddx1 + m.m2 * ddx2 - fx
+    ry = m.m1 * ddy1 + m.m2 * ddy2 + (m.m1 + m.m2) * m.g - fy
+    return px, py, rx, ry
+
+
+@kernel
+def residuals(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, m2z, fx, fy) -> tuple[float, float]:
+    """N m, left minus right side of (14) and of (15); both vanish on a solution."""
+    px, py, rx, ry = joint_forces(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy)
+    s1, c1 = np.sin(phi1), np.cos(phi1)
+    al = np.pi - phi1 - phi2
+    sa, ca = np.sin(al), np.cos(al)
+    tau_body1 = (
+        -m2z + m.a1 * rx * s1 - m.a1 * ry * c1 + (m.l1 - m.a1) * py * c1 - (m.l1 - m.a1) * px * s1
+    )
+    tau_body2 = (
+        m2z + m.a2 * py * ca + m.a2 * px * sa + (m.l2 - m.a2) * fy * ca + (m.l2 - m.a2) * fx * sa
+    )
+    r14 = m.I1 * ddphi1 + m.c1 * dphi1 - tau_body1
+    r15 = m.I2 * ddphi2 + m.c2 * dphi2 - tau_body2
+    if m.consistent:
+        r14 -= m.c2 * dphi2
+        r15 += m.I2 * ddphi1
+    return r14, r15
+
+
+@kernel
+def _solve2(a11, a12, a21, a22, b1, b2) -> tuple[float, float]:
+    det = a11 * a22 - a12 * a21
+    return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
+
+
+@kernel
+def torque_drive(m, phi1, dphi1, phi2, dphi2, m2z, fx, fy) -> tuple[float, float]:
+    """rad/s^2, (phi1'', phi2'') with the shoulder torque M2z given: (14) and (15) together."""
+    r1, r2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, 0.0, m2z, fx, fy)
+    p1, p2 = residuals(m, phi1, dphi1, 1.0, phi2, dphi2, 0.0, m2z, fx, fy)
+    q1, q2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, 1.0, m2z, fx, fy)
+    return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
+
+
+@kernel
+def prescribed_drive(m, phi1, dphi1, phi2, dphi2, ddphi2, fx, fy) -> tuple[float, float]:
+    """(phi1'' in rad/s^2, M2z in N m) with the arm's motion given: (21) substituted into (14)."""
+    r1, r2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, ddphi2, 0.0, fx, fy)
+    p1, p2 = residuals(m, phi1, dphi1, 1.0, phi2, dphi2, ddphi2, 0.0, fx, fy)
+    q1, q2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, ddphi2, 1.0, fx, fy)
+    return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
+
+
+@kernel
+def shoulder_torque_required(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy) -> float:
+    """N m, the shoulder torque M2z that (21) requires for the given motion."""
+    _, r2 = residuals(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, 0.0, fx, fy)
+    # (15) is r15 = (terms) - M2z, so M2z is the residual of (15) at M2z = 0.
+    return r2
+
+
+@kernel
+def mechanical_energy(m, phi1, dphi1, phi2, dphi2) -> float:
+    """J, kinetic plus gravitational energy of both bodies (rigid-body values, both variants)."""
+    al = np.pi - phi1 - phi2
+    dal = -(dphi1 + dphi2)
+    vx1 = -m.a1 * np.sin(phi1) * dphi1
+    vy1 = m.a1 * np.cos(phi1) * dphi1
+    vx2 = -m.l1 * np.sin(phi1) * dphi1 - m.a2 * np.sin(al) * dal
+    vy2 = m.l1 * np.cos(phi1) * dphi1 - m.a2 * np.cos(al) * dal
+    y1 = m.a1 * np.sin(phi1)
+    y2 = m.l1 * np.sin(phi1) - m.a2 * np.sin(al)
+    kinetic = (
+        0.5 * m.m1 * (vx1 * vx1 + vy1 * vy1)
+        + 0.5 * m.I1 * dphi1 * dphi1
+        + 0.5 * m.m2 * (vx2 * vx2 + vy2 * vy2)
+        + 0.5 * m.I2 * dal * dal
+    )
+    return kinetic + m.g * (m.m1 * y1 + m.m2 * y2)

@@ -1,0 +1,101 @@
+"""A tight-tolerance adaptive reference: scipy ``solve_ivp`` with events.
+
+Independent of the fixed-step integrator's event handling and peak tracking: the contact mode is
+switched at terminal events y = 0, the peak of F_y is taken at touchdown instants and at the
+events dF_y/dt = 0 inside contact phases. Uses the same equations of motion (``evaluate``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from fallenv import integrator as ix
+from fallenv.kinematics import hand_acceleration, hand_position, hand_velocity
+from fallenv.scenario import Scenario, initial_row, prescribed_drive_spec
+
+
+@dataclass(frozen=True)
+class ReferenceResult:
+    peak_force_y: float
+    peak_time: float
+    touchdown_time: float
+    events: list[tuple[float, bool]]
+    """(time, contact after) of every touchdown and lift-off."""
+    final_state: np.ndarray
+
+
+def reference(
+    scenario: Scenario,
+    *,
+    t_max: float = 3.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    drive: ix.Drive | None = None,
+    torque=None,
+    row: np.ndarray | None = None,
+) -> ReferenceResult:
+    """Solve the scenario with DOP853 to ``rtol``; ``torque(t, s)`` (N m) for the torque drive."""
+    drive = drive or prescribed_drive_spec()
+    m = scenario.model
+    row = initial_row(scenario, drive) if row is None else row.copy()
+    torque = torque or (lambda t, s: 0.0)
+    s = row[[ix.PHI1, ix.DPHI1, ix.PHI2, ix.DPHI2]].copy()
+    t, contact, x0 = 0.0, False, row[ix.X0]
+    peak, peak_t, touchdown = 0.0, math.nan, math.nan
+    events: list[tuple[float, bool]] = []
+
+    def full(t, s, contact, x0):
+        ddphi1, ddphi2, fx, fy, _, _, phi2, dphi2 = ix.evaluate(
+            m, drive, row, t, s[0], s[1], s[2], s[3], float(torque(t, s)), contact, x0
+        )
+        return ddphi1, ddphi2, fx, fy, phi2, dphi2
+
+    while t < t_max:
+
+        def rhs(t, s, contact=contact, x0=x0):
+            ddphi1, ddphi2, _, _, _, dphi2 = full(t, s, contact, x0)
+            return [s[1], ddphi1, dphi2, ddphi2]
+
+        def hand_y(t, s, contact=contact, x0=x0):
+            _, _, _, _, phi2, _ = full(t, s, contact, x0)
+            y = hand_position(m, s[0], phi2)[1]
+            # Leave a just-switched mode before looking for the next crossing.
+            return y if y != 0.0 else (1e-300 if contact else -1e-300)
+
+        hand_y.terminal = True
+        hand_y.direction = 1.0 if contact else -1.0
+
+        def dfy(t, s, contact=contact, x0=x0):
+            ddphi1, ddphi2, _, _, phi2, dphi2 = full(t, s, contact, x0)
+            dy = hand_velocity(m, s[0], s[1], phi2, dphi2)[1]
+            ddy = hand_acceleration(m, s[0], s[1], ddphi1, phi2, dphi2, ddphi2)[1]
+            return (-m.ky * dy - m.by * ddy) if contact else 1.0
+
+        dfy.direction = -1.0
+        sol = solve_ivp(
+            rhs, (t, t_max), s, method="DOP853", rtol=rtol, atol=atol, events=[hand_y, dfy]
+        )
+        for te, se in zip(sol.t_events[1], sol.y_events[1], strict=True):
+            fy = full(te, se, contact, x0)[3]
+            if fy > peak:
+                peak, peak_t = fy, te
+        if sol.status != 1:
+            s = sol.y[:, -1]
+            break
+        t, s = float(sol.t_events[0][0]), sol.y_events[0][0].copy()
+        contact = not contact
+        events.append((t, contact))
+        if contact:
+            if math.isnan(touchdown):
+                touchdown = t
+            if not drive.prescribed:
+                phi2 = s[2]
+                x0 = hand_position(m, s[0], phi2)[0]
+            fy = full(t, s, contact, x0)[3]
+            if fy > peak:
+                peak, peak_t = fy, t
+    return ReferenceResult(peak, peak_t, touchdown, events, np.asarray(s))

@@ -1,0 +1,44 @@
+"""The shoulder in the torque drive: strength and range of motion (physiology, not the paper).
+
+Sources (see the README): shoulder flexion torque of young men is about 90 N m per arm isometric
+at 0 deg, 69 N m at 45 deg and 75 N m eccentric at 45 deg (Hurley 1995); active flexion reaches
+160-167 deg (Gill et al. 2020; AAOS), extension about 50 deg (AAOS).
+"""
+
+from __future__ import annotations
+
+import math
+
+from fallenv._jit import kernel
+
+MAX_TORQUE = 150.0
+"""N m for both arms at action +-1: 2 x 75 N m, the middle of the 69-90 N m per-arm range."""
+
+RANGE_OF_MOTION_DEG = (-50.0, 165.0)
+"""deg, shoulder angle phi2 limits: 50 deg extension, 165 deg flexion."""
+
+LIMIT_STIFFNESS = 1500.0
+"""N m/rad, stiffness of the soft end stop (about 6 deg overshoot under the full torque)."""
+
+LIMIT_DAMPING = 60.0
+"""N m s/rad, damping of the end stop, about critical for the arm's inertia about the shoulder."""
+
+
+@kernel
+def limit_torque(
+    phi2: float, dphi2: float, low: float, high: float, stiffness: float, damping: float
+) -> float:
+    """N m, passive torque of the shoulder's end stops on body 2 (zero inside [low, high]).
+
+    A one-sided spring-damper: the damping only resists motion further into the stop, so the stop
+    never pulls the arm back in (no stickiness), and it is smooth enough for a 1 ms RK4 step.
+    """
+    if phi2 > high:
+        return -stiffness * (phi2 - high) - damping * max(dphi2, 0.0)
+    if phi2 < low:
+        return -stiffness * (phi2 - low) - damping * min(dphi2, 0.0)
+    return 0.0
+
+
+def range_of_motion_rad(low_deg: float, high_deg: float) -> tuple[float, float]:
+    return math.radians(low_deg), math.radians(high_deg)
