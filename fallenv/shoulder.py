@@ -17,11 +17,12 @@ MAX_TORQUE = 150.0
 RANGE_OF_MOTION_DEG = (-50.0, 165.0)
 """deg, shoulder angle phi2 limits: 50 deg extension, 165 deg flexion."""
 
-LIMIT_STIFFNESS = 1500.0
-"""N m/rad, stiffness of the soft end stop (about 6 deg overshoot under the full torque)."""
+LIMIT_STIFFNESS = 10000.0
+"""N m/rad, stiffness of the soft end stop: 0.9 deg deep under the full torque at rest, and a
+full-torque swing into it overshoots by about 2 deg."""
 
-LIMIT_DAMPING = 60.0
-"""N m s/rad, damping of the end stop, about critical for the arm's inertia about the shoulder."""
+LIMIT_DAMPING = 2000.0
+"""N m s/rad^2, Hunt-Crossley damping of the end stop (200 N m s/rad at 0.1 rad deep)."""
 
 
 @kernel
@@ -30,13 +31,16 @@ def limit_torque(
 ) -> float:
     """N m, passive torque of the shoulder's end stops on body 2 (zero inside [low, high]).
 
-    A one-sided spring-damper: the damping only resists motion further into the stop, so the stop
-    never pulls the arm back in (no stickiness), and it is smooth enough for a 1 ms RK4 step.
+    Hunt-Crossley form, -depth (stiffness + damping * rate into the stop): continuous where the
+    arm enters the stop (no jump that a fixed step would smear), and the damping only resists
+    motion further in, so the stop never pulls the arm back (no stickiness).
     """
     if phi2 > high:
-        return -stiffness * (phi2 - high) - damping * max(dphi2, 0.0)
+        depth = phi2 - high
+        return -depth * (stiffness + damping * max(dphi2, 0.0))
     if phi2 < low:
-        return -stiffness * (phi2 - low) - damping * min(dphi2, 0.0)
+        depth = low - phi2
+        return depth * (stiffness + damping * max(-dphi2, 0.0))
     return 0.0
 
 
