@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from fallenv._jit import kernel
-from fallenv.kinematics import centre_of_mass_accelerations
+from fallenv.kinematics import centre_of_mass_accelerations_trig
 
 
 @kernel
@@ -22,23 +22,38 @@ def joint_forces(
     m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy
 ) -> tuple[float, float, float, float]:
     """N, (P_x, P_y, R_x, R_y): shoulder joint force (16)-(17) and feet reaction (18)-(19)."""
-    ddx1, ddy1, ddx2, ddy2 = centre_of_mass_accelerations(
-        m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2
+    al = np.pi - phi1 - phi2
+    return _joint_forces_trig(
+        m, np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al),
+        dphi1, ddphi1, dphi2, ddphi2, fx, fy,
+    )  # fmt: skip
+
+
+@kernel
+def _joint_forces_trig(m, s1, c1, sa, ca, dphi1, ddphi1, dphi2, ddphi2, fx, fy):
+    ddx1, ddy1, ddx2, ddy2 = centre_of_mass_accelerations_trig(
+        m, s1, c1, sa, ca, dphi1, ddphi1, dphi2, ddphi2
     )
-    px = fx - m.m2 * ddx2
-    py = fy - m.m2 * ddy2 - m.m2 * m.g
-    rx = m.m1 * ddx1 + m.m2 * ddx2 - fx
-    ry = m.m1 * ddy1 + m.m2 * ddy2 + (m.m1 + m.m2) * m.g - fy
+    px = fx - m.m2 * ddx2  # (16)
+    py = fy - m.m2 * ddy2 - m.m2 * m.g  # (17)
+    rx = m.m1 * ddx1 + m.m2 * ddx2 - fx  # (18)
+    ry = m.m1 * ddy1 + m.m2 * ddy2 + (m.m1 + m.m2) * m.g - fy  # (19)
     return px, py, rx, ry
 
 
 @kernel
 def residuals(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, m2z, fx, fy) -> tuple[float, float]:
     """N m, left minus right side of (14) and of (15); both vanish on a solution."""
-    px, py, rx, ry = joint_forces(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy)
-    s1, c1 = np.sin(phi1), np.cos(phi1)
     al = np.pi - phi1 - phi2
-    sa, ca = np.sin(al), np.cos(al)
+    return _residuals_trig(
+        m, np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al),
+        dphi1, ddphi1, dphi2, ddphi2, m2z, fx, fy,
+    )  # fmt: skip
+
+
+@kernel
+def _residuals_trig(m, s1, c1, sa, ca, dphi1, ddphi1, dphi2, ddphi2, m2z, fx, fy):
+    px, py, rx, ry = _joint_forces_trig(m, s1, c1, sa, ca, dphi1, ddphi1, dphi2, ddphi2, fx, fy)
     tau_body1 = (
         -m2z + m.a1 * rx * s1 - m.a1 * ry * c1 + (m.l1 - m.a1) * py * c1 - (m.l1 - m.a1) * px * s1
     )
@@ -62,18 +77,22 @@ def _solve2(a11, a12, a21, a22, b1, b2) -> tuple[float, float]:
 @kernel
 def torque_drive(m, phi1, dphi1, phi2, dphi2, m2z, fx, fy) -> tuple[float, float]:
     """rad/s^2, (phi1'', phi2'') with the shoulder torque M2z given: (14) and (15) together."""
-    r1, r2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, 0.0, m2z, fx, fy)
-    p1, p2 = residuals(m, phi1, dphi1, 1.0, phi2, dphi2, 0.0, m2z, fx, fy)
-    q1, q2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, 1.0, m2z, fx, fy)
+    al = np.pi - phi1 - phi2
+    s1, c1, sa, ca = np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
+    r1, r2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 0.0, dphi2, 0.0, m2z, fx, fy)
+    p1, p2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 1.0, dphi2, 0.0, m2z, fx, fy)
+    q1, q2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 0.0, dphi2, 1.0, m2z, fx, fy)
     return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
 
 
 @kernel
 def prescribed_drive(m, phi1, dphi1, phi2, dphi2, ddphi2, fx, fy) -> tuple[float, float]:
     """(phi1'' in rad/s^2, M2z in N m) with the arm's motion given: (21) substituted into (14)."""
-    r1, r2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, ddphi2, 0.0, fx, fy)
-    p1, p2 = residuals(m, phi1, dphi1, 1.0, phi2, dphi2, ddphi2, 0.0, fx, fy)
-    q1, q2 = residuals(m, phi1, dphi1, 0.0, phi2, dphi2, ddphi2, 1.0, fx, fy)
+    al = np.pi - phi1 - phi2
+    s1, c1, sa, ca = np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
+    r1, r2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 0.0, dphi2, ddphi2, 0.0, fx, fy)
+    p1, p2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 1.0, dphi2, ddphi2, 0.0, fx, fy)
+    q1, q2 = _residuals_trig(m, s1, c1, sa, ca, dphi1, 0.0, dphi2, ddphi2, 1.0, fx, fy)
     return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
 
 

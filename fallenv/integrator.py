@@ -258,11 +258,19 @@ def _substep(m, d, row, torque, h):
     row[PHI1], row[DPHI1], row[PHI2], row[DPHI2] = s
     row[CONTACT] = 1.0 if contact else 0.0
     row[X0] = x0
-    _store_loads(m, d, row, torque)
     if contact:
-        _note_contact_sample(row, t, row[FY])
+        _note_contact_sample(row, t, _force_y(m, d, row, t, s, x0))
     if not (np.isfinite(s[0]) and np.isfinite(s[1]) and np.isfinite(s[2]) and np.isfinite(s[3])):
         row[STATUS] = STATUS_NONFINITE
+
+
+@kernel
+def _force_y(m, d, row, t, s, x0):
+    """N, F_y in contact: only the hand's kinematics, none of the accelerations."""
+    phi2, dphi2, _ = _arm(d, row, t, s[2], s[3])
+    x, y = hand_position(m, s[0], phi2)
+    dx, dy = hand_velocity(m, s[0], s[1], phi2, dphi2)
+    return ground_force(m, x, y, dx, dy, x0, True)[1]
 
 
 @kernel
@@ -293,6 +301,7 @@ def advance(base: Model, d: Drive, row, torque: float, h: float, n_sub: int) -> 
         _substep(m, d, row, torque, h)
         if row[STATUS] != STATUS_OK:
             break
+    _store_loads(m, d, row, torque)
     return int(row[STATUS])
 
 

@@ -59,9 +59,17 @@ def centre_of_mass_accelerations(
     m, phi1: float, dphi1: float, ddphi1: float, phi2: float, dphi2: float, ddphi2: float
 ) -> tuple[float, float, float, float]:
     """m/s^2, (x1'', y1'', x2'', y2''): second time derivatives of (1) and (2)."""
-    s1, c1 = np.sin(phi1), np.cos(phi1)
     al = np.pi - phi1 - phi2
-    sa, ca = np.sin(al), np.cos(al)
+    return centre_of_mass_accelerations_trig(
+        m, np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al), dphi1, ddphi1, dphi2, ddphi2
+    )
+
+
+@kernel
+def centre_of_mass_accelerations_trig(
+    m, s1: float, c1: float, sa: float, ca: float, dphi1, ddphi1, dphi2, ddphi2
+) -> tuple[float, float, float, float]:
+    """``centre_of_mass_accelerations`` from sin/cos of phi1 and alpha computed once."""
     dal = -(dphi1 + dphi2)
     ddal = -(ddphi1 + ddphi2)
     ddx1 = -m.a1 * (s1 * ddphi1 + c1 * dphi1 * dphi1)

@@ -6,7 +6,7 @@ that the compiled kernels take (numba cannot take dataclasses); ``model(...)`` m
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import NamedTuple
 
 from fallenv.validation import check_choice, check_non_negative, check_positive, check_range
@@ -120,6 +120,9 @@ class Model(NamedTuple):
     consistent: bool
 
 
+_MODEL_BODY_FIELDS = ("a1", "a2", "l1", "l2", "m1", "m2", "I1", "I2", "c1", "c2", "g")
+
+
 def model(
     body: BodyParameters | None = None,
     ground: GroundParameters | None = None,
@@ -129,12 +132,8 @@ def model(
     body = body or BodyParameters()
     ground = ground or GroundParameters()
     check_choice("dynamics", dynamics, DYNAMICS)
-    b = asdict(body)
     return Model(
-        **{
-            k: float(b[k])
-            for k in ("a1", "a2", "l1", "l2", "m1", "m2", "I1", "I2", "c1", "c2", "g")
-        },
+        **{k: float(getattr(body, k)) for k in _MODEL_BODY_FIELDS},
         kx=float(ground.kx),
         ky=float(ground.ky),
         bx=float(ground.bx),

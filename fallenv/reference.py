@@ -26,6 +26,8 @@ class ReferenceResult:
     events: list[tuple[float, bool]]
     """(time, contact after) of every touchdown and lift-off."""
     final_state: np.ndarray
+    next_row: np.ndarray
+    """The state row at the end (time, state, contact mode, anchor), to continue from."""
 
 
 def reference(
@@ -38,13 +40,16 @@ def reference(
     torque=None,
     row: np.ndarray | None = None,
 ) -> ReferenceResult:
-    """Solve the scenario with DOP853 to ``rtol``; ``torque(t, s)`` (N m) for the torque drive."""
+    """Solve the scenario with DOP853 to ``rtol``; ``torque(t, s)`` (N m) for the torque drive.
+
+    Starts from ``row`` (time, state, contact mode and anchor) when given, else from t = 0.
+    """
     drive = drive or prescribed_drive_spec()
     m = scenario.model
     row = initial_row(scenario, drive) if row is None else row.copy()
     torque = torque or (lambda t, s: 0.0)
     s = row[[ix.PHI1, ix.DPHI1, ix.PHI2, ix.DPHI2]].copy()
-    t, contact, x0 = 0.0, False, row[ix.X0]
+    t, contact, x0 = float(row[ix.T]), bool(row[ix.CONTACT] > 0.5), float(row[ix.X0])
     peak, peak_t, touchdown = 0.0, math.nan, math.nan
     events: list[tuple[float, bool]] = []
 
@@ -98,4 +103,10 @@ def reference(
             fy = full(t, s, contact, x0)[3]
             if fy > peak:
                 peak, peak_t = fy, t
-    return ReferenceResult(peak, peak_t, touchdown, events, np.asarray(s))
+    s = np.asarray(s)
+    if drive.prescribed:
+        s[2] = full(t_max, s, contact, x0)[4]
+    next_row = row.copy()
+    next_row[[ix.T, ix.PHI1, ix.DPHI1, ix.PHI2, ix.DPHI2]] = t_max, *s
+    next_row[ix.CONTACT], next_row[ix.X0] = float(contact), x0
+    return ReferenceResult(peak, peak_t, touchdown, events, s, next_row)

@@ -17,12 +17,13 @@ MAX_TORQUE = 150.0
 RANGE_OF_MOTION_DEG = (-50.0, 165.0)
 """deg, shoulder angle phi2 limits: 50 deg extension, 165 deg flexion."""
 
-LIMIT_STIFFNESS = 10000.0
-"""N m/rad, stiffness of the soft end stop: 0.9 deg deep under the full torque at rest, and a
-full-torque swing into it overshoots by about 2 deg."""
+LIMIT_STIFFNESS = 20000.0
+"""N m/rad, stiffness of the soft end stop: 0.4 deg deep under the full torque at rest; a
+full-torque swing into it overshoots by at most about 7 deg."""
 
-LIMIT_DAMPING = 2000.0
-"""N m s/rad^2, Hunt-Crossley damping of the end stop (200 N m s/rad at 0.1 rad deep)."""
+LIMIT_DAMPING = 10000.0
+"""N m s/rad^2, Hunt-Crossley damping of the end stop (500 N m s/rad at 0.05 rad deep), kept
+below the stability limit of a 1 ms RK4 step for the arm's inertia."""
 
 
 @kernel

@@ -107,4 +107,4 @@ def test_end_stops_hold_a_full_torque_without_blowing_up(torque):
         assert ix.advance(scenario.model, drive, row, torque, 1e-3, 10) == ix.STATUS_OK
         phi2.append(math.degrees(row[ix.PHI2]))
     low, high = RANGE_OF_MOTION_DEG
-    assert low - 5.0 < min(phi2) and max(phi2) < high + 5.0
+    assert low - 8.0 < min(phi2) and max(phi2) < high + 8.0
