@@ -129,7 +129,8 @@ class Renderer:
         if self._user_closed:
             return
         pg = _pygame()
-        if self._window is None:
+        # Another renderer (or a copy of this environment) may have shut the display down.
+        if self._window is None or not pg.display.get_init():
             pg.display.init()
             pg.display.set_caption("fallenv: forward fall on outstretched hands")
             self._window = pg.display.set_mode((self.width, self.height))

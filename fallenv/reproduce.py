@@ -66,7 +66,7 @@ def load_config(path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
     Raises ``FileNotFoundError`` if the file is missing and ``ValueError`` if a figure, panel or
     curve is malformed, naming the offending entry.
     """
-    import yaml  # only needed here; keeps ``import fallenv`` free of the dependency
+    import yaml  # not a runtime dependency of fallenv: only the figures need it
 
     path = Path(path) if path is not None else DEFAULT_CONFIG
     if not path.is_file():
@@ -170,7 +170,7 @@ class CurveResult:
 
     @property
     def peak_time(self) -> float:
-        """s."""
+        """s, when Fy,max occurs."""
         return self.trajectory.peak_time
 
     @property
