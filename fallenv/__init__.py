@@ -10,3 +10,11 @@ from fallenv.simulate import Trajectory, simulate
 
 __all__ = ["BodyParameters", "GroundParameters", "Scenario", "Trajectory", "simulate"]
 __version__ = "0.1.0"
+
+from gymnasium.envs.registration import register as _register  # noqa: E402
+
+_register(
+    id="ForwardFall-v0",
+    entry_point="fallenv.env:ForwardFallEnv",
+    vector_entry_point="fallenv.vector:ForwardFallVectorEnv",
+)

@@ -1,0 +1,114 @@
+"""A batch of forward falls stepped together: the engine of both vectorised front ends.
+
+Each environment i has its own random generator, seeded ``seed + i`` like Gymnasium's sync
+vector env, so environment i of a batch replays a single ``ForwardFallEnv`` seeded ``seed + i``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from gymnasium.utils import seeding
+
+from fallenv import integrator as ix
+from fallenv import task as tk
+from fallenv.env import info_from_row
+from fallenv.env_config import EnvConfig
+
+
+class FallBatch:
+    """``num_envs`` state rows, their generators and scenarios; no autoreset policy of its own."""
+
+    def __init__(self, config: EnvConfig, num_envs: int) -> None:
+        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        self.config = config
+        self.num_envs = int(num_envs)
+        self.base = config.base_model()
+        self.drive = config.drive()
+        self.task = config.task()
+        self.weight = config.body.weight
+        self.rows = np.zeros((self.num_envs, tk.ROW_SIZE))
+        self.obs = np.zeros((self.num_envs, tk.OBS_SIZE), dtype=np.float32)
+        self.out = np.zeros((self.num_envs, tk.OUT_SIZE))
+        self.rngs: list[np.random.Generator | None] = [None] * self.num_envs
+        self.scenarios: list = [None] * self.num_envs
+
+    def seed(self, seed: int | Sequence[int | None] | None) -> None:
+        if seed is None:
+            seeds: Sequence[int | None] = [None] * self.num_envs
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + i for i in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must give {self.num_envs} seeds, got {len(seeds)}")
+        self.rngs = [seeding.np_random(s)[0] for s in seeds]
+
+    def reset_one(self, i: int, options: dict | None = None) -> None:
+        if self.rngs[i] is None:
+            self.rngs[i] = seeding.np_random(None)[0]
+        scenario = self.config.sample_scenario(self.rngs[i], options)
+        self.scenarios[i] = scenario
+        self.rows[i] = self.config.initial_task_row(scenario)
+        tk.observe_row(self.base, self.task, self.rows[i], self.obs[i])
+
+    def step(self, actions) -> None:
+        a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs)
+        if np.isnan(a).any():
+            raise ValueError(
+                f"actions must not be NaN (environments {np.flatnonzero(np.isnan(a))})"
+            )
+        a = np.clip(a, -1.0, 1.0)
+        tk.task_step_batch(self.base, self.drive, self.task, self.rows, a, self.obs, self.out)
+        bad = np.flatnonzero(self.out[:, tk.OUT_STATUS] != ix.STATUS_OK)
+        if bad.size:
+            i = int(bad[0])
+            raise FloatingPointError(
+                f"environment {i} became non-finite at t = {self.rows[i, ix.T]:.4f} s "
+                f"(scenario {self.scenarios[i]})"
+            )
+
+    def info(self, i: int) -> dict:
+        return info_from_row(self.rows[i], self.out[i], self.weight, self.base)
+
+    def infos(self) -> dict[str, np.ndarray]:
+        """The single environment's ``info`` keys as arrays (``touchdown_time`` NaN before).
+
+        Hand position by (4), in array form.
+        """
+        r, o = self.rows, self.out
+        hand_x, hand_y = _hand(self.base, r[:, ix.PHI1], r[:, ix.PHI2])
+        peak = r[:, ix.PEAK_FY].copy()
+        return {
+            "t": r[:, ix.T].copy(),
+            "force_x": r[:, ix.FX].copy(),
+            "force_y": r[:, ix.FY].copy(),
+            "peak_force_y": peak,
+            "peak_force_y_per_hand": peak / 2.0,
+            "peak_body_weights": peak / self.weight,
+            "peak_time": r[:, ix.PEAK_TIME].copy(),
+            "touchdown_time": r[:, ix.TOUCHDOWN_TIME].copy(),
+            "shoulder_torque": r[:, ix.MUSCLE_TORQUE].copy(),
+            "shoulder_stop_torque": r[:, ix.STOP_TORQUE].copy(),
+            "phi1": r[:, ix.PHI1].copy(),
+            "phi2": r[:, ix.PHI2].copy(),
+            "hand_x": hand_x,
+            "hand_y": hand_y,
+            "in_contact": r[:, ix.CONTACT] > 0.5,
+            "arrested": r[:, tk.ARRESTED] > 0.5,
+            "trunk_impact": r[:, tk.TRUNK_IMPACT] > 0.5,
+            "reward_peak": o[:, tk.OUT_PEAK].copy(),
+            "reward_impact": o[:, tk.OUT_IMPACT].copy(),
+            "reward_torque": o[:, tk.OUT_TORQUE].copy(),
+        }
+
+
+def _hand(m, phi1: np.ndarray, phi2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    al = math.pi - phi1 - phi2
+    return (
+        m.l1 * np.cos(phi1) + m.l2 * np.cos(al),
+        m.l1 * np.sin(phi1) - m.l2 * np.sin(al),
+    )

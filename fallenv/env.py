@@ -1,0 +1,270 @@
+"""``ForwardFall-v0``: the Gymnasium environment (single instance)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from fallenv import integrator as ix
+from fallenv import task as tk
+from fallenv.env_config import EnvConfig, Range
+from fallenv.kinematics import hand_position
+from fallenv.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
+
+
+def info_from_row(row: np.ndarray, out: np.ndarray | None, body_weight: float, m) -> dict:
+    """The ``info`` dict of one environment (see the class docstring for the keys)."""
+    touchdown = row[ix.TOUCHDOWN_TIME]
+    hand_x, hand_y = hand_position(m, row[ix.PHI1], row[ix.PHI2])
+    info = {
+        "t": float(row[ix.T]),
+        "force_x": float(row[ix.FX]),
+        "force_y": float(row[ix.FY]),
+        "peak_force_y": float(row[ix.PEAK_FY]),
+        "peak_force_y_per_hand": float(row[ix.PEAK_FY]) / 2.0,
+        "peak_body_weights": float(row[ix.PEAK_FY]) / body_weight,
+        "peak_time": None if math.isnan(row[ix.PEAK_TIME]) else float(row[ix.PEAK_TIME]),
+        "touchdown_time": None if math.isnan(touchdown) else float(touchdown),
+        "shoulder_torque": float(row[ix.MUSCLE_TORQUE]),
+        "shoulder_stop_torque": float(row[ix.STOP_TORQUE]),
+        "phi1": float(row[ix.PHI1]),
+        "phi2": float(row[ix.PHI2]),
+        "hand_x": float(hand_x),
+        "hand_y": float(hand_y),
+        "in_contact": bool(row[ix.CONTACT] > 0.5),
+        "arrested": bool(row[tk.ARRESTED] > 0.5),
+        "trunk_impact": bool(row[tk.TRUNK_IMPACT] > 0.5),
+    }
+    if out is not None:
+        info["reward_peak"] = float(out[tk.OUT_PEAK])
+        info["reward_impact"] = float(out[tk.OUT_IMPACT])
+        info["reward_torque"] = float(out[tk.OUT_TORQUE])
+    else:
+        info["reward_peak"] = info["reward_impact"] = info["reward_torque"] = 0.0
+    return info
+
+
+class ForwardFallEnv(gym.Env):
+    """Forward fall on outstretched hands: arrest the fall with the least peak hand force.
+
+    ## Description
+    The 2-DOF planar model of Grzelczyk, Mrozowski and Awrejcewicz (see References): body 1
+    (legs, trunk, head; m1 = 61 kg) pivots at the feet, body 2 (both arms; m2 = 7.4 kg) at the
+    shoulder, and the hands meet a spring-damper ground (22)-(24). The person stumbles at
+    walking speed ``v0`` and falls forward. In **action mode** (default) the agent sets the
+    shoulder torque M2z; in **baseline mode** the arms follow the paper's prescribed profile
+    phi2(t) = phi0 (1 - exp(-lam t)) (20), the action is ignored, and an episode reproduces
+    ``fallenv.simulate`` exactly.
+
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``: the shoulder torque M2z = action x ``max_torque`` (N m,
+    both arms; positive raises the arms forward). Values outside [-1, 1] are clipped; NaN raises.
+
+    ## Observation Space
+    ``Box(float32)`` of 12 values, each clipped into its bounds:
+
+    | # | name | meaning | unit | low | high |
+    |---|------|---------|------|-----|------|
+    | 0-1 | cos_phi1, sin_phi1 | body 1's angle from the ground (standing: pi/2) | - | -1 | 1 |
+    | 2-3 | cos_phi2, sin_phi2 | shoulder angle, body 1 to the arms (hanging: 0) | - | -1 | 1 |
+    | 4 | dphi1 | body 1's angular velocity | rad/s | -40 | 40 |
+    | 5 | dphi2 | shoulder angular velocity | rad/s | -80 | 80 |
+    | 6 | hand_y | hand height (negative: ground compressed) | m | -1 | 2.5 |
+    | 7 | hand_dy | hand vertical velocity | m/s | -20 | 20 |
+    | 8 | contact | 1 while the hand is on the ground | - | 0 | 1 |
+    | 9 | anchor_offset | hand x minus the anchor x0 of (22), 0 off the ground | m | -1 | 1 |
+    | 10 | time_fraction | t / t_max | - | 0 | 1 |
+    | 11 | peak_body_weights | running peak of F_y / body weight | - | 0 | 50 |
+
+    The running peak and the time make the reward and the time limit Markov.
+
+    ## Rewards
+    Per step: ``reward = reward_peak + reward_impact + reward_torque`` with
+    ``reward_peak = -(peak_t - peak_{t-1}) / W`` (increments of the running maximum of F_y,
+    W = (m1 + m2) g = 671 N, so an episode's sum is -peak F_y / W), ``reward_impact =
+    -impact_penalty`` on the step the trunk reaches the ground (action mode), and
+    ``reward_torque = -torque_cost_weight * action^2`` (action mode). The terms are in ``info``.
+
+    ## Starting State
+    phi1 = pi/2 (minus ``initial_lean_deg`` in action mode, so that a fall with v0 = 0 starts),
+    phi1' from (26) with Table 1's I and r, arms along the body (phi2 = 0); in baseline mode
+    phi2' = phi0 lam as (20) implies, in action mode the arms start at rest. Scenario
+    parameters given as (low, high) are drawn uniformly at each reset from ``self.np_random``;
+    ``reset(options={...})`` overrides any of ``v0, arm_angle_deg, phi0, lam, ground_stiffness,
+    ground_damping`` (a number or a range) for one episode.
+
+    ## Episode End
+    Action mode: terminated when the fall is **arrested** (hand on the ground, |phi1'| <
+    ``arrest_dphi1`` and |phi2'| < ``arrest_dphi2`` for ``arrest_hold`` s) or at **trunk
+    impact** (the shoulder comes within ``trunk_clearance`` of the ground). Both modes:
+    truncated at ``t_max`` (the environment truncates itself, so a ``t_max`` argument is
+    honoured). Baseline mode runs to ``t_max``; arrest and trunk impact are only reported.
+
+    ## Arguments
+    | Parameter | Type | Default | Description |
+    |-----------|------|---------|-------------|
+    | mode | str | "action" | "action": agent sets the shoulder torque; "baseline": (20) |
+    | dynamics | str | "paper" | "paper": (14)-(15) as printed; "consistent": corrected |
+    | arm_angle_deg | float or (low, high) | 13.5 | phi_Arm of the figures, deg, [0, 89] |
+    | phi0 | float or (low, high) or None | None | rad, (0, pi); replaces arm_angle_deg |
+    | lam | float or (low, high) | 4.0 | 1/s, speed of (20) |
+    | v0 | float or (low, high) | 0.0 | m/s, speed at the stumble, (26), [0, 10] |
+    | ground_stiffness | float or (low, high) | 16000 | N/m, k = k_x = k_y |
+    | ground_damping | float or (low, high) | 1000 | N s/m, b = b_x = b_y |
+    | max_torque | float | 150 | N m at action 1, both arms (2 x 75 N m; Hurley 1995) |
+    | t_max | float | 3.0 | s, time limit |
+    | control_dt | float | 0.01 | s, control period (one step) |
+    | physics_dt | float | 0.001 | s, RK4 substep, divides control_dt, at most 0.005 |
+    | initial_lean_deg | float | 2.0 | deg, forward lean at t = 0 in action mode |
+    | range_of_motion_deg | (float, float) | (-50, 165) | deg, shoulder end stops |
+    | impact_penalty | float | 20.0 | body weights, penalty of a trunk impact |
+    | torque_cost_weight | float | 0.001 | weight of the action^2 cost per step |
+    | trunk_clearance | float | 0.15 | m, shoulder height that counts as trunk impact |
+    | arrest_hold | float | 0.2 | s, time at rest on the hands that counts as arrest |
+    | arrest_dphi1, arrest_dphi2 | float | 0.1, 0.5 | rad/s, "at rest" thresholds |
+    | adhesive | bool | True | (23) as printed; False clips F_y at zero |
+    | render_mode | str or None | None | "human" or "rgb_array" |
+
+    ## Info
+    ``force_x, force_y`` (N, both hands), ``peak_force_y`` (N, running maximum including the
+    touchdown instant), ``touchdown_time`` (s, None before), ``shoulder_torque`` (N m: the
+    muscle torque; in baseline mode the torque (21) requires), ``phi1, phi2``, ``arrested``,
+    ``trunk_impact``, ``reward_peak, reward_impact, reward_torque``, and ``t, hand_x, hand_y,
+    in_contact, peak_time, peak_force_y_per_hand, peak_body_weights, shoulder_stop_torque``.
+
+    ## Version History
+    - v0: first release.
+
+    ## References
+    Grzelczyk D., Mrozowski J., Awrejcewicz J., "Modelling of Forward Fall on Outstretched
+    Hands as a System with Ground Contact" (equation numbers above are the paper's).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 50}
+
+    def __init__(
+        self,
+        mode: str = "action",
+        dynamics: str = "paper",
+        arm_angle_deg: Range | None = 13.5,
+        phi0: Range | None = None,
+        lam: Range = 4.0,
+        v0: Range = 0.0,
+        ground_stiffness: Range = 16000.0,
+        ground_damping: Range = 1000.0,
+        max_torque: float = MAX_TORQUE,
+        t_max: float = 3.0,
+        control_dt: float = 0.01,
+        physics_dt: float = 0.001,
+        initial_lean_deg: float = 2.0,
+        range_of_motion_deg: tuple[float, float] = RANGE_OF_MOTION_DEG,
+        impact_penalty: float = 20.0,
+        torque_cost_weight: float = 1e-3,
+        trunk_clearance: float = 0.15,
+        arrest_hold: float = 0.2,
+        arrest_dphi1: float = 0.1,
+        arrest_dphi2: float = 0.5,
+        adhesive: bool = True,
+        render_mode: str | None = None,
+        **unknown: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        kwargs = {k: v for k, v in locals().items() if k not in ("self", "unknown", "render_mode")}
+        kwargs.pop("__class__", None)
+        self.config = EnvConfig.from_kwargs(**kwargs, **unknown)
+        self.render_mode = render_mode
+        self._base = self.config.base_model()
+        self._drive = self.config.drive()
+        self._task = self.config.task()
+        self._weight = self.config.body.weight
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.observation_space = spaces.Box(tk.OBS_LOW, tk.OBS_HIGH, dtype=np.float32)
+        self._row = np.zeros(tk.ROW_SIZE)
+        self._obs = np.zeros(tk.OBS_SIZE, dtype=np.float32)
+        self._out = np.zeros(tk.OUT_SIZE)
+        self._m = self._base
+        self._renderer = None
+        self.scenario = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self.scenario = self.config.sample_scenario(self.np_random, options)
+        self._m = self.scenario.model
+        self._row = self.config.initial_task_row(self.scenario)
+        tk.observe_row(self._base, self._task, self._row, self._obs)
+        if self.render_mode == "human":
+            self.render()
+        return self._obs.copy(), info_from_row(self._row, None, self._weight, self._m)
+
+    def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
+        a = float(np.asarray(action, dtype=np.float64).reshape(-1)[0])
+        if math.isnan(a):
+            raise ValueError("action must not be NaN")
+        a = min(max(a, -1.0), 1.0)
+        tk.task_step(self._base, self._drive, self._task, self._row, a, self._obs, self._out)
+        if self._out[tk.OUT_STATUS] != ix.STATUS_OK:
+            raise FloatingPointError(
+                f"the simulation became non-finite at t = {self._row[ix.T]:.4f} s "
+                f"(scenario {self.scenario})"
+            )
+        out = self._out
+        info = info_from_row(self._row, out, self._weight, self._m)
+        if self.render_mode == "human":
+            self.render()
+        return (
+            self._obs.copy(),
+            float(out[tk.OUT_REWARD]),
+            bool(out[tk.OUT_TERMINATED]),
+            bool(out[tk.OUT_TRUNCATED]),
+            info,
+        )
+
+    def frame(self):
+        """The current state as a ``fallenv.render.Frame``."""
+        from fallenv.render import Frame
+
+        r = self._row
+        return Frame(
+            phi1=float(r[ix.PHI1]),
+            phi2=float(r[ix.PHI2]),
+            force_x=float(r[ix.FX]),
+            force_y=float(r[ix.FY]),
+            t=float(r[ix.T]),
+            shoulder_torque=float(r[ix.MUSCLE_TORQUE]),
+            in_contact=bool(r[ix.CONTACT] > 0.5),
+            peak_force_y=float(r[ix.PEAK_FY]),
+            label=f"ForwardFall-v0 ({self.config.mode} mode)",
+        )
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode=...")
+            return None
+        from fallenv.render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(model=self._base)
+        if self.render_mode == "rgb_array":
+            return self._renderer.rgb_array(self.frame())
+        self._renderer.human(self.frame(), self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self):
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state

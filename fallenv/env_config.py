@@ -1,0 +1,197 @@
+"""The environment's arguments: validation, per-reset sampling of ranges, and the initial row.
+
+Shared by the single and the batched environments so both read arguments the same way.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from fallenv import integrator as ix
+from fallenv import task as tk
+from fallenv.arm_profile import phi0_from_arm_angle
+from fallenv.parameters import DYNAMICS, BodyParameters, GroundParameters, Model, model
+from fallenv.scenario import Scenario, initial_row, prescribed_drive_spec, torque_drive_spec
+from fallenv.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
+from fallenv.validation import check_choice, check_positive, check_range
+
+MODES = ("baseline", "action")
+_BODY = BodyParameters()  # Table 1; the environment does not vary the body
+
+Range = float | tuple[float, float]
+
+# Scenario parameters that may be a (low, high) range, and their allowed values.
+_SAMPLED: dict[str, tuple[float, float, bool]] = {
+    # name: (low, high, low_open)
+    "arm_angle_deg": (0.0, 89.0, False),
+    "phi0": (0.0, math.pi, True),
+    "lam": (0.0, 1000.0, True),
+    "v0": (0.0, 10.0, False),
+    "ground_stiffness": (0.0, 1e7, False),
+    "ground_damping": (0.0, 1e6, False),
+}
+
+
+def _check_range_arg(name: str, value: Any) -> tuple[float, float]:
+    low, high, low_open = _SAMPLED[name]
+    if isinstance(value, (tuple, list, np.ndarray)):
+        if len(value) != 2:
+            raise ValueError(f"{name} must be a number or a (low, high) pair, got {value!r}")
+        a = check_range(f"{name}[0]", value[0], low, high, low_open=low_open)
+        b = check_range(f"{name}[1]", value[1], low, high, low_open=low_open)
+        if b < a:
+            raise ValueError(f"{name} must be a (low, high) pair with low <= high, got {value!r}")
+        return a, b
+    v = check_range(name, value, low, high, low_open=low_open)
+    return v, v
+
+
+@dataclass(frozen=True)
+class EnvConfig:
+    """Validated environment arguments (see ``ForwardFallEnv``'s Arguments table)."""
+
+    mode: str = "action"
+    dynamics: str = "paper"
+    arm_angle_deg: tuple[float, float] = (13.5, 13.5)
+    phi0: tuple[float, float] | None = None
+    lam: tuple[float, float] = (4.0, 4.0)
+    v0: tuple[float, float] = (0.0, 0.0)
+    ground_stiffness: tuple[float, float] = (16000.0, 16000.0)
+    ground_damping: tuple[float, float] = (1000.0, 1000.0)
+    max_torque: float = MAX_TORQUE
+    t_max: float = 3.0
+    control_dt: float = 0.01
+    physics_dt: float = 0.001
+    initial_lean_deg: float = 2.0
+    range_of_motion_deg: tuple[float, float] = RANGE_OF_MOTION_DEG
+    impact_penalty: float = 20.0
+    torque_cost_weight: float = 1e-3
+    trunk_clearance: float = 0.15
+    arrest_hold: float = 0.2
+    arrest_dphi1: float = 0.1
+    arrest_dphi2: float = 0.5
+    adhesive: bool = True
+
+    @classmethod
+    def from_kwargs(cls, **kwargs: Any) -> EnvConfig:
+        allowed = {f.name for f in fields(cls)}
+        unknown = sorted(set(kwargs) - allowed)
+        if unknown:
+            raise ValueError(
+                f"unknown argument(s) {', '.join(unknown)}; allowed: {', '.join(sorted(allowed))}"
+            )
+        v = dict(kwargs)
+        for name in _SAMPLED:
+            if name in v and v[name] is not None:
+                v[name] = _check_range_arg(name, v[name])
+        if "arm_angle_deg" in v and v["arm_angle_deg"] is None:
+            v.pop("arm_angle_deg")
+        check_choice("mode", v.get("mode", "action"), MODES)
+        check_choice("dynamics", v.get("dynamics", "paper"), DYNAMICS)
+        for name in ("max_torque", "t_max", "control_dt", "physics_dt", "arrest_hold"):
+            if name in v:
+                v[name] = check_positive(name, v[name])
+        for name, lo, hi in (
+            ("initial_lean_deg", 0.0, 45.0),
+            ("impact_penalty", 0.0, 1e6),
+            ("torque_cost_weight", 0.0, 1e3),
+            ("trunk_clearance", 0.0, 1.0),
+            ("arrest_dphi1", 0.0, 10.0),
+            ("arrest_dphi2", 0.0, 10.0),
+        ):
+            if name in v:
+                v[name] = check_range(name, v[name], lo, hi)
+        if "max_torque" in v:
+            check_range("max_torque", v["max_torque"], 0.0, 2000.0, low_open=True)
+        cfg = cls(**v)
+        n = cfg.control_dt / cfg.physics_dt
+        if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
+            raise ValueError(
+                f"control_dt must be a whole multiple of physics_dt, got {cfg.control_dt} and "
+                f"{cfg.physics_dt}"
+            )
+        check_range("physics_dt", cfg.physics_dt, 0.0, 0.005, low_open=True)
+        if cfg.t_max < cfg.control_dt:
+            raise ValueError(f"t_max must be >= control_dt ({cfg.control_dt}), got {cfg.t_max}")
+        torque_drive_spec(cfg.range_of_motion_deg)  # validates the range
+        return cfg
+
+    @property
+    def n_sub(self) -> int:
+        return round(self.control_dt / self.physics_dt)
+
+    @property
+    def max_episode_steps(self) -> int:
+        return math.ceil(self.t_max / self.control_dt - 1e-9)
+
+    @property
+    def body(self) -> BodyParameters:
+        return _BODY
+
+    def base_model(self) -> Model:
+        return model(self.body, GroundParameters(adhesive=self.adhesive), self.dynamics)
+
+    def drive(self) -> ix.Drive:
+        if self.mode == "baseline":
+            return prescribed_drive_spec()
+        return torque_drive_spec(self.range_of_motion_deg)
+
+    def task(self) -> tk.Task:
+        return tk.Task(
+            action_mode=self.mode == "action",
+            max_torque=self.max_torque,
+            control_dt=self.control_dt,
+            physics_dt=self.physics_dt,
+            n_sub=self.n_sub,
+            t_max=self.t_max,
+            body_weight=self.body.weight,
+            impact_penalty=self.impact_penalty,
+            torque_cost_weight=self.torque_cost_weight,
+            trunk_clearance=self.trunk_clearance,
+            arrest_hold=self.arrest_hold,
+            arrest_dphi1=self.arrest_dphi1,
+            arrest_dphi2=self.arrest_dphi2,
+        )
+
+    def sample_scenario(self, rng: np.random.Generator, options: dict | None = None) -> Scenario:
+        """One episode's scenario: ranges sampled uniformly from ``rng``, then ``options`` applied.
+
+        Every range draws from ``rng`` in a fixed order, even a degenerate one, so one seed gives
+        the same scenario whatever the other arguments are.
+        """
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(_SAMPLED))
+        if unknown:
+            raise ValueError(
+                f"unknown reset option(s) {', '.join(unknown)}; allowed: {', '.join(_SAMPLED)}"
+            )
+        values = {}
+        for name in _SAMPLED:
+            bounds = getattr(self, name)
+            drawn = rng.uniform(*bounds) if bounds is not None else None
+            if name in options and options[name] is not None:
+                drawn = _check_range_arg(name, options[name])
+                drawn = rng.uniform(*drawn) if drawn[0] != drawn[1] else drawn[0]
+            values[name] = drawn
+        if values["phi0"] is None or "arm_angle_deg" in options and "phi0" not in options:
+            values["phi0"] = phi0_from_arm_angle(values["arm_angle_deg"], self.body)
+        return Scenario(
+            v0=values["v0"],
+            phi0=values["phi0"],
+            lam=values["lam"],
+            ground=GroundParameters.isotropic(
+                values["ground_stiffness"], values["ground_damping"], self.adhesive
+            ),
+            body=self.body,
+            dynamics=self.dynamics,
+        )
+
+    def initial_task_row(self, scenario: Scenario) -> np.ndarray:
+        lean = math.radians(self.initial_lean_deg) if self.mode == "action" else 0.0
+        row = np.zeros(tk.ROW_SIZE)
+        row[: ix.ROW_SIZE] = initial_row(scenario, self.drive(), lean=lean)
+        return row

@@ -1,0 +1,91 @@
+"""A stable-baselines3 ``VecEnv`` over the batched simulator (no Python loop per environment).
+
+SB3's conventions differ from Gymnasium's vector API: ``reset()`` returns observations only,
+``step_wait`` returns ``(obs, rewards, dones, infos)`` with a list of dicts, a finished
+environment is reset at once and its last observation goes in ``infos[i]["terminal_observation"]``,
+and time-limit ends are marked ``infos[i]["TimeLimit.truncated"]`` so PPO bootstraps on them.
+Finished environments also get the single environment's full ``info`` (peak force, arrest...).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv
+
+from fallenv import task as tk
+from fallenv.batch import FallBatch
+from fallenv.env_config import EnvConfig
+
+
+class ForwardFallSB3VecEnv(VecEnv):
+    """``num_envs`` ForwardFall-v0 environments for SB3; keyword arguments as ``ForwardFallEnv``."""
+
+    def __init__(self, num_envs: int = 8, seed: int | None = None, **kwargs: Any) -> None:
+        self.config = EnvConfig.from_kwargs(**kwargs)
+        self.batch = FallBatch(self.config, num_envs)
+        self.render_mode = None
+        super().__init__(
+            self.batch.num_envs,
+            spaces.Box(tk.OBS_LOW, tk.OBS_HIGH, dtype=np.float32),
+            spaces.Box(-1.0, 1.0, (1,), np.float32),
+        )
+        self._actions = np.zeros(self.num_envs)
+        self._pending_seed = seed
+        self._options: list[dict] = [{} for _ in range(self.num_envs)]
+
+    def reset(self) -> np.ndarray:
+        seed = self._pending_seed
+        if seed is not None or self.batch.rngs[0] is None:
+            self.batch.seed(seed)
+        self._pending_seed = None
+        for i in range(self.num_envs):
+            self.batch.reset_one(i, self._options[i] or None)
+        self._reset_options()
+        return self.batch.obs.copy()
+
+    def seed(self, seed: int | None = None) -> Sequence[None | int]:
+        self._pending_seed = seed
+        return [None if seed is None else seed + i for i in range(self.num_envs)]
+
+    def step_async(self, actions: np.ndarray) -> None:
+        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs)
+
+    def step_wait(self):
+        b = self.batch
+        b.step(self._actions)
+        rewards = b.out[:, tk.OUT_REWARD].astype(np.float32)
+        terminated = b.out[:, tk.OUT_TERMINATED] > 0.5
+        truncated = b.out[:, tk.OUT_TRUNCATED] > 0.5
+        dones = terminated | truncated
+        infos: list[dict] = [{} for _ in range(self.num_envs)]
+        for i in np.flatnonzero(dones):
+            i = int(i)
+            info = b.info(i)
+            info["terminal_observation"] = b.obs[i].copy()
+            info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
+            infos[i] = info
+            b.reset_one(i)
+        return b.obs.copy(), rewards, dones, infos
+
+    def close(self) -> None:
+        pass
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        return [None] * self.num_envs
+
+    def get_attr(self, attr_name: str, indices=None) -> list[Any]:
+        return [getattr(self, attr_name) for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices=None) -> None:
+        setattr(self, attr_name, value)
+
+    def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list:
+        return [getattr(self, method_name)(*method_args, **method_kwargs)
+                for _ in self._get_indices(indices)]  # fmt: skip
+
+    def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:
+        return [False for _ in self._get_indices(indices)]

@@ -1,0 +1,125 @@
+"""``gym.make_vec("ForwardFall-v0", num_envs=N)``: a batched Gymnasium vector environment."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from fallenv import task as tk
+from fallenv.batch import FallBatch
+from fallenv.env_config import EnvConfig
+
+
+class ForwardFallVectorEnv(VectorEnv):
+    """``num_envs`` copies of ``ForwardFallEnv`` stepped in one compiled, parallel call.
+
+    Same arguments as ``ForwardFallEnv``. Autoreset is NEXT_STEP (Gymnasium 1.x's default): the
+    step after an episode ends resets that environment, ignores its action and returns reward 0.
+    ``infos`` holds the single environment's keys as arrays with ``_key`` masks; there
+    ``touchdown_time`` is NaN before touchdown.
+    """
+
+    metadata = {
+        "render_modes": ["rgb_array"],
+        "render_fps": 50,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **kwargs: Any,
+    ) -> None:
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if max_episode_steps is not None and (
+            not isinstance(max_episode_steps, (int, np.integer)) or max_episode_steps < 1
+        ):
+            raise ValueError(f"max_episode_steps must be None or >= 1, got {max_episode_steps!r}")
+        self.config = EnvConfig.from_kwargs(**kwargs)
+        self.batch = FallBatch(self.config, num_envs)
+        self.num_envs = self.batch.num_envs
+        self.render_mode = render_mode
+        self.max_episode_steps = max_episode_steps
+        self.single_action_space = spaces.Box(-1.0, 1.0, (1,), np.float32)
+        self.single_observation_space = spaces.Box(tk.OBS_LOW, tk.OBS_HIGH, dtype=np.float32)
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._steps = np.zeros(self.num_envs, dtype=np.int64)
+        self._renderers: list = []
+
+    def reset(
+        self, *, seed: int | list[int | None] | None = None, options: dict | None = None
+    ) -> tuple[np.ndarray, dict]:
+        if seed is not None or self.batch.rngs[0] is None:
+            self.batch.seed(seed)
+        for i in range(self.num_envs):
+            self.batch.reset_one(i, options)
+        self.batch.out[:] = 0.0
+        self._autoreset[:] = False
+        self._steps[:] = 0
+        return self.batch.obs.copy(), self._masked(self.batch.infos())
+
+    def step(self, actions) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict]:
+        b = self.batch
+        b.step(actions)
+        self._steps += 1
+        rewards = b.out[:, tk.OUT_REWARD].copy()
+        terminated = b.out[:, tk.OUT_TERMINATED] > 0.5
+        truncated = b.out[:, tk.OUT_TRUNCATED] > 0.5
+        if self.max_episode_steps is not None:
+            truncated |= (self._steps >= self.max_episode_steps) & ~terminated
+        for i in np.flatnonzero(self._autoreset):
+            b.reset_one(int(i))
+            b.out[i] = 0.0
+            rewards[i] = 0.0
+            terminated[i] = truncated[i] = False
+            self._steps[i] = 0
+        self._autoreset = terminated | truncated
+        return b.obs.copy(), rewards, terminated, truncated, self._masked(b.infos())
+
+    def _masked(self, infos: dict[str, np.ndarray]) -> dict:
+        mask = np.ones(self.num_envs, dtype=bool)
+        out: dict = {}
+        for k, v in infos.items():
+            out[k] = v
+            out[f"_{k}"] = mask
+        return out
+
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        from fallenv import integrator as ix
+        from fallenv.render import Frame, Renderer
+
+        if not self._renderers:
+            self._renderers = [Renderer(model=self.batch.base)]
+        r = self.batch.rows
+        return tuple(
+            self._renderers[0].rgb_array(
+                Frame(
+                    phi1=float(r[i, ix.PHI1]),
+                    phi2=float(r[i, ix.PHI2]),
+                    force_x=float(r[i, ix.FX]),
+                    force_y=float(r[i, ix.FY]),
+                    t=float(r[i, ix.T]),
+                    shoulder_torque=float(r[i, ix.MUSCLE_TORQUE]),
+                    in_contact=bool(r[i, ix.CONTACT] > 0.5),
+                    peak_force_y=float(r[i, ix.PEAK_FY]),
+                    label=f"env {i}",
+                )
+            )
+            for i in range(self.num_envs)
+        )
+
+    def close_extras(self, **kwargs: Any) -> None:
+        for r in self._renderers:
+            r.close()
+        self._renderers = []
