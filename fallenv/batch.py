@@ -34,7 +34,7 @@ class FallBatch:
         self.obs = np.zeros((self.num_envs, tk.OBS_SIZE), dtype=np.float32)
         self.out = np.zeros((self.num_envs, tk.OUT_SIZE))
         self.rngs: list[np.random.Generator | None] = [None] * self.num_envs
-        self.scenarios: list = [None] * self.num_envs
+        self.values: list[dict | None] = [None] * self.num_envs
 
     def seed(self, seed: int | Sequence[int | None] | None) -> None:
         if seed is None:
@@ -50,10 +50,14 @@ class FallBatch:
     def reset_one(self, i: int, options: dict | None = None) -> None:
         if self.rngs[i] is None:
             self.rngs[i] = seeding.np_random(None)[0]
-        scenario = self.config.sample_scenario(self.rngs[i], options)
-        self.scenarios[i] = scenario
-        self.rows[i] = self.config.initial_task_row(scenario)
+        values = self.config.sample_values(self.rngs[i], options)
+        self.values[i] = values
+        self.rows[i] = self.config.initial_task_row(values, self.base, self.drive)
         tk.observe_row(self.base, self.task, self.rows[i], self.obs[i])
+
+    def scenario(self, i: int):
+        """The ``Scenario`` environment i is running (built on demand: resets stay cheap)."""
+        return self.config.scenario(self.values[i])
 
     def step(self, actions) -> None:
         a = np.asarray(actions, dtype=np.float64).reshape(self.num_envs)
@@ -68,7 +72,7 @@ class FallBatch:
             i = int(bad[0])
             raise FloatingPointError(
                 f"environment {i} became non-finite at t = {self.rows[i, ix.T]:.4f} s "
-                f"(scenario {self.scenarios[i]})"
+                f"(scenario {self.scenario(i)})"
             )
 
     def info(self, i: int) -> dict:

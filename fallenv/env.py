@@ -198,9 +198,10 @@ class ForwardFallEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        self.scenario = self.config.sample_scenario(self.np_random, options)
+        values = self.config.sample_values(self.np_random, options)
+        self.scenario = self.config.scenario(values)
         self._m = self.scenario.model
-        self._row = self.config.initial_task_row(self.scenario)
+        self._row = self.config.initial_task_row(values, self._base, self._drive)
         tk.observe_row(self._base, self._task, self._row, self._obs)
         if self.render_mode == "human":
             self.render()

@@ -15,7 +15,12 @@ from fallenv import integrator as ix
 from fallenv import task as tk
 from fallenv.arm_profile import phi0_from_arm_angle
 from fallenv.parameters import DYNAMICS, BodyParameters, GroundParameters, Model, model
-from fallenv.scenario import Scenario, initial_row, prescribed_drive_spec, torque_drive_spec
+from fallenv.scenario import (
+    Scenario,
+    initial_state_row,
+    prescribed_drive_spec,
+    torque_drive_spec,
+)
 from fallenv.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
 from fallenv.validation import check_choice, check_positive, check_range
 
@@ -157,11 +162,12 @@ class EnvConfig:
             arrest_dphi2=self.arrest_dphi2,
         )
 
-    def sample_scenario(self, rng: np.random.Generator, options: dict | None = None) -> Scenario:
-        """One episode's scenario: ranges sampled uniformly from ``rng``, then ``options`` applied.
+    def sample_values(self, rng: np.random.Generator, options: dict | None = None) -> dict:
+        """One episode's scenario values: ranges drawn uniformly from ``rng``, ``options`` applied.
 
         Every range draws from ``rng`` in a fixed order, even a degenerate one, so one seed gives
-        the same scenario whatever the other arguments are.
+        the same scenario whatever the other arguments are. Keys: v0, phi0, lam,
+        ground_stiffness, ground_damping (SI units), arm_angle_deg.
         """
         options = dict(options or {})
         unknown = sorted(set(options) - set(_SAMPLED))
@@ -179,6 +185,10 @@ class EnvConfig:
             values[name] = drawn
         if values["phi0"] is None or "arm_angle_deg" in options and "phi0" not in options:
             values["phi0"] = phi0_from_arm_angle(values["arm_angle_deg"], self.body)
+        return values
+
+    def scenario(self, values: dict) -> Scenario:
+        """The ``Scenario`` of values from ``sample_values``."""
         return Scenario(
             v0=values["v0"],
             phi0=values["phi0"],
@@ -190,8 +200,27 @@ class EnvConfig:
             dynamics=self.dynamics,
         )
 
-    def initial_task_row(self, scenario: Scenario) -> np.ndarray:
+    @staticmethod
+    def values_of(scenario: Scenario) -> dict:
+        """The inverse of ``scenario``: the values that rebuild ``scenario``."""
+        return {
+            "v0": scenario.v0,
+            "phi0": scenario.phi0,
+            "lam": scenario.lam,
+            "ground_stiffness": scenario.ground.ky,
+            "ground_damping": scenario.ground.by,
+            "arm_angle_deg": scenario.arm_angle_deg,
+        }
+
+    def sample_scenario(self, rng: np.random.Generator, options: dict | None = None) -> Scenario:
+        return self.scenario(self.sample_values(rng, options))
+
+    def initial_task_row(self, values: dict, base: Model, drive: ix.Drive) -> np.ndarray:
+        """The task row at t = 0 for values from ``sample_values`` (see ``initial_row``)."""
         lean = math.radians(self.initial_lean_deg) if self.mode == "action" else 0.0
         row = np.zeros(tk.ROW_SIZE)
-        row[: ix.ROW_SIZE] = initial_row(scenario, self.drive(), lean=lean)
+        k, b = values["ground_stiffness"], values["ground_damping"]
+        row[: ix.ROW_SIZE] = initial_state_row(
+            base, self.body, drive, values["v0"], values["phi0"], values["lam"], k, k, b, b, lean
+        )
         return row

@@ -105,21 +105,39 @@ def initial_row(scenario: Scenario, drive: Drive, *, lean: float = 0.0) -> np.nd
     In the prescribed drive phi2'(0) = phi0 lam, as (20) implies; in the torque drive the arm
     starts at rest.
     """
-    m = scenario.model
-    dphi2 = scenario.phi0 * scenario.lam if drive.prescribed else 0.0
     g = scenario.ground
+    return initial_state_row(
+        scenario.model, scenario.body, drive, scenario.v0, scenario.phi0, scenario.lam,
+        g.kx, g.ky, g.bx, g.by, lean,
+    )  # fmt: skip
+
+
+def initial_state_row(
+    m: Model,
+    body: BodyParameters,
+    drive: Drive,
+    v0: float,
+    phi0: float,
+    lam: float,
+    kx: float,
+    ky: float,
+    bx: float,
+    by: float,
+    lean: float,
+) -> np.ndarray:
+    """``initial_row`` from plain numbers (the environments' reset path; no validation)."""
     row = new_row(
         phi1=INITIAL_PHI1 - lean,
-        dphi1=initial_dphi1(scenario.v0, scenario.body),
+        dphi1=initial_dphi1(v0, body),
         phi2=0.0,
-        dphi2=dphi2,
-        kx=g.kx,
-        ky=g.ky,
-        bx=g.bx,
-        by=g.by,
-        phi0=scenario.phi0,
-        lam=scenario.lam,
-        x0=paper_anchor(m, scenario.phi0),
+        dphi2=phi0 * lam if drive.prescribed else 0.0,
+        kx=kx,
+        ky=ky,
+        bx=bx,
+        by=by,
+        phi0=phi0,
+        lam=lam,
+        x0=paper_anchor(m, phi0),
     )
     refresh_loads(m, drive, row, 0.0)
     return row
