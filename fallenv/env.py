@@ -230,8 +230,8 @@ class ForwardFallEnv(gym.Env):
             info,
         )
 
-    def frame(self):
-        """The current state as a ``fallenv.render.Frame``."""
+    def frame(self, label: str | None = None):
+        """The current state as a ``fallenv.render.Frame`` (``label``: text in its corner)."""
         from fallenv.render import Frame
 
         r = self._row
@@ -244,7 +244,7 @@ class ForwardFallEnv(gym.Env):
             shoulder_torque=float(r[ix.MUSCLE_TORQUE]),
             in_contact=bool(r[ix.CONTACT] > 0.5),
             peak_force_y=float(r[ix.PEAK_FY]),
-            label=f"ForwardFall-v0 ({self.config.mode} mode)",
+            label=label if label is not None else f"ForwardFall-v0 ({self.config.mode} mode)",
         )
 
     def render(self):

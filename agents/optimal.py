@@ -1,0 +1,253 @@
+"""``optimal``: a per-scenario open-loop torque history found by the cross-entropy method.
+
+The environment is deterministic given its scenario, so an open-loop torque history is as good as
+any feedback policy on that scenario: the best history found bounds from below what PPO can reach
+(up to the search's own gap), which gives PPO an optimality gap.
+
+Parametrisation: the action is piecewise linear in time between ``n_knots`` knots spread evenly
+over [0, ``horizon``] s and held at the last knot's value after it. The cross-entropy method
+(CEM) samples ``population`` knot vectors from a diagonal Gaussian, scores each by the episode
+return of ``ForwardFall-v0`` (the same reward PPO maximises: -peak F_y / W, the trunk-impact
+penalty and the torque cost), refits the Gaussian to the best ``elite_fraction`` and repeats for
+``iterations``. The first mean is the torque history of the ``exponential`` policy on the scenario
+and of a few other exponential profiles, whichever scores best on the scenario (so the search
+starts at least as well as the paper's profile), and the best candidate so far is always kept.
+All candidates of all scenarios are stepped together in one ``fallenv.batch.FallBatch``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from fallenv import integrator as ix
+from fallenv import task as tk
+from fallenv.batch import FallBatch
+from fallenv.env import ForwardFallEnv
+from fallenv.env_config import EnvConfig
+from fallenv.scenario import Scenario
+
+
+@dataclass(frozen=True)
+class CEMConfig:
+    """Settings of the search (defaults: about 3 s per scenario on 2 cores, batched).
+
+    Against 16 knots, 64 candidates and 15 iterations these settings raise the mean return on
+    12 training scenarios from -8.40 to -7.45 (fewer trunk impacts) and the median from -6.42
+    to -6.25.
+    """
+
+    n_knots: int = 31
+    """knots of the piecewise-linear torque history (every 50 ms)."""
+    horizon: float = 1.5
+    """s, time of the last knot; the action is held after it."""
+    population: int = 128
+    """candidate histories per scenario and iteration."""
+    iterations: int = 40
+    """CEM iterations."""
+    elite_fraction: float = 0.125
+    """share of the population the Gaussian is refitted to."""
+    init_std: float = 0.3
+    """standard deviation of the first Gaussian (actions are in [-1, 1])."""
+    min_std: float = 0.02
+    """floor of the standard deviation, so the search never collapses."""
+    seed: int = 0
+    """seed of the sampling."""
+
+
+@dataclass(frozen=True)
+class Plan:
+    """The best torque history found for one scenario."""
+
+    knots: np.ndarray
+    """actions at the knot times."""
+    knot_times: np.ndarray
+    """s, times of the knots."""
+    episode_return: float
+    """return of the plan (higher is better)."""
+
+    def action(self, t: float) -> float:
+        return float(np.interp(t, self.knot_times, self.knots))
+
+
+def _actions_at(knots: np.ndarray, knot_times: np.ndarray, t: float) -> np.ndarray:
+    """Actions of every candidate (rows of ``knots``) at time t, by linear interpolation."""
+    if t >= knot_times[-1]:
+        return knots[:, -1]
+    j = int(np.searchsorted(knot_times, t, side="right")) - 1
+    w = (t - knot_times[j]) / (knot_times[j + 1] - knot_times[j])
+    return (1.0 - w) * knots[:, j] + w * knots[:, j + 1]
+
+
+def episode_returns(
+    config: EnvConfig, scenarios: Sequence[Scenario], knots: np.ndarray, knot_times: np.ndarray
+) -> np.ndarray:
+    """Returns of candidate histories: ``knots[s, j]`` is candidate j of scenario s."""
+    n_s, n_c, _ = knots.shape
+    batch = FallBatch(config, n_s * n_c)
+    for s, scenario in enumerate(scenarios):
+        values = config.values_of(scenario)
+        batch.rows[s * n_c : (s + 1) * n_c] = config.initial_task_row(
+            values, batch.base, batch.drive
+        )
+        batch.values[s * n_c : (s + 1) * n_c] = [values] * n_c
+    flat = knots.reshape(n_s * n_c, -1)
+    total = np.zeros(n_s * n_c)
+    done = np.zeros(n_s * n_c, dtype=bool)
+    for k in range(config.max_episode_steps):
+        batch.step(_actions_at(flat, knot_times, k * config.control_dt))
+        out = batch.out
+        total += np.where(done, 0.0, out[:, tk.OUT_REWARD])
+        done |= (out[:, tk.OUT_TERMINATED] > 0.5) | (out[:, tk.OUT_TRUNCATED] > 0.5)
+        if done.all():
+            break
+    return total.reshape(n_s, n_c)
+
+
+WARM_STARTS = ((13.5, 4.0), (0.0, 12.0), (10.0, 8.0), (30.0, 4.0))
+"""(phi_Arm in deg, lam in 1/s) of the exponential profiles the search starts from."""
+
+
+def _warm_start(
+    config: EnvConfig, scenario: Scenario, knot_times: np.ndarray, arm_angle_deg: float, lam: float
+) -> np.ndarray:
+    """An ``exponential`` policy's actions on the scenario, sampled at the knot times."""
+    from agents.exponential import ExponentialPolicy
+
+    env = ForwardFallEnv(**_env_kwargs(config))
+    env.reset(seed=0, options=_options(scenario))
+    policy = ExponentialPolicy(arm_angle_deg=arm_angle_deg, lam=lam)
+    policy.reset(env)
+    times, actions = [], []
+    for _ in range(config.max_episode_steps):
+        times.append(env._row[ix.T])
+        a = policy.act(env._obs)
+        actions.append(float(a[0]))
+        _, _, terminated, truncated, _ = env.step(a)
+        if terminated or truncated:
+            break
+    return np.interp(knot_times, times, actions)
+
+
+def _env_kwargs(config: EnvConfig) -> dict:
+    from dataclasses import asdict
+
+    kw = asdict(config)
+    kw.pop("phi0")
+    return kw
+
+
+def _options(scenario: Scenario) -> dict:
+    g = scenario.ground
+    return {
+        "v0": scenario.v0,
+        "ground_stiffness": g.ky,
+        "ground_damping": g.by,
+        "phi0": scenario.phi0,
+        "lam": scenario.lam,
+    }
+
+
+def optimise(
+    config: EnvConfig, scenarios: Sequence[Scenario], cem: CEMConfig = CEMConfig()
+) -> list[Plan]:
+    """The best plan found for each scenario, all scenarios searched together."""
+    if config.mode != "action":
+        raise ValueError("the optimal agent needs an action-mode environment")
+    rng = np.random.default_rng(cem.seed)
+    knot_times = np.linspace(0.0, cem.horizon, cem.n_knots)
+    n_s, n_c = len(scenarios), cem.population
+    n_elite = max(2, round(cem.elite_fraction * n_c))
+    starts = np.stack(
+        [[_warm_start(config, s, knot_times, *w) for w in WARM_STARTS] for s in scenarios]
+    )
+    start_returns = episode_returns(config, scenarios, starts, knot_times)
+    mean = starts[np.arange(n_s), np.argmax(start_returns, axis=1)]
+    std = np.full_like(mean, cem.init_std)
+    best = mean.copy()
+    best_return = start_returns.max(axis=1)
+    for _ in range(cem.iterations):
+        cand = mean[:, None, :] + std[:, None, :] * rng.standard_normal((n_s, n_c, cem.n_knots))
+        cand[:, 0] = best  # the best so far is always among the candidates
+        cand = np.clip(cand, -1.0, 1.0)
+        returns = episode_returns(config, scenarios, cand, knot_times)
+        order = np.argsort(-returns, axis=1)
+        idx = np.arange(n_s)
+        improved = returns[idx, order[:, 0]] > best_return
+        best[improved] = cand[idx[improved], order[improved, 0]]
+        best_return[improved] = returns[idx[improved], order[improved, 0]]
+        elite = np.take_along_axis(cand, order[:, :n_elite, None], axis=1)
+        mean = elite.mean(axis=1)
+        std = np.maximum(elite.std(axis=1), cem.min_std)
+    return [Plan(best[s], knot_times, float(best_return[s])) for s in range(n_s)]
+
+
+class OptimalPolicy:
+    """Plays the CEM plan of the current scenario open loop.
+
+    Plans are cached by scenario; ``prepare(config, scenarios)`` searches many scenarios in one
+    batch before an evaluation, otherwise ``reset`` searches the new scenario alone.
+    """
+
+    name = "optimal"
+
+    def __init__(self, cem: CEMConfig | None = None, **cem_kwargs) -> None:
+        self.cem = cem or CEMConfig(**cem_kwargs)
+        self._plans: dict[tuple, Plan] = {}
+        self._plan: Plan | None = None
+        self._env: ForwardFallEnv | None = None
+
+    @staticmethod
+    def _key(scenario: Scenario) -> tuple:
+        g = scenario.ground
+        return (scenario.v0, g.kx, g.ky, g.bx, g.by, scenario.dynamics)
+
+    def prepare(
+        self, config: EnvConfig, scenarios: Sequence[Scenario], cache: Path | None = None
+    ) -> None:
+        """Search the plans of ``scenarios`` in one batch.
+
+        With ``cache`` (a folder), plans are stored there under a hash of the environment
+        configuration, the search settings, the scenarios and the package's sources, and reused.
+        """
+        todo = [s for s in scenarios if self._key(s) not in self._plans]
+        if not todo:
+            return
+        path = None
+        if cache is not None:
+            from fallenv._jit import _cache_dir
+
+            key = repr((config, self.cem, [self._key(s) for s in todo], _cache_dir()))
+            path = Path(cache) / f"optimal-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+        if path is not None and path.is_file():
+            data = np.load(path)
+            plans = [
+                Plan(k, data["knot_times"], float(r))
+                for k, r in zip(data["knots"], data["returns"], strict=True)
+            ]
+        else:
+            plans = optimise(config, todo, self.cem)
+            if path is not None:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                np.savez(
+                    path,
+                    knots=np.stack([p.knots for p in plans]),
+                    knot_times=plans[0].knot_times,
+                    returns=np.array([p.episode_return for p in plans]),
+                )
+        for s, plan in zip(todo, plans, strict=True):
+            self._plans[self._key(s)] = plan
+
+    def reset(self, env: ForwardFallEnv) -> None:
+        self._env = env
+        self.prepare(env.config, [env.scenario])
+        self._plan = self._plans[self._key(env.scenario)]
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if self._env is None or self._plan is None:
+            raise RuntimeError("call reset(env) after env.reset() before act()")
+        return np.array([self._plan.action(self._env._row[ix.T])], dtype=np.float32)

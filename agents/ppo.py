@@ -1,0 +1,58 @@
+"""``ppo``: a policy trained by ``train/ppo.py``, loaded from its run folder.
+
+A run folder holds ``model.zip`` and ``vecnormalize.pkl`` (final), ``best/`` (best by periodic
+evaluation) and ``checkpoints/``. The observation is normalised with the saved statistics, frozen,
+and the action is the policy's deterministic one.
+"""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import numpy as np
+
+from fallenv.env import ForwardFallEnv
+
+
+def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:
+    """(model zip, VecNormalize pickle) of a run: ``which`` is "final" or "best"."""
+    run = Path(run)
+    folder = run / "best" if which == "best" else run
+    model = folder / ("best_model.zip" if which == "best" else "model.zip")
+    stats = folder / "vecnormalize.pkl"
+    for path in (model, stats):
+        if not path.is_file():
+            raise FileNotFoundError(f"{path} not found: is {run} a finished run of train/ppo.py?")
+    return model, stats
+
+
+class PPOPolicy:
+    """Deterministic actions of a trained PPO model with its frozen normalisation."""
+
+    def __init__(self, run: str | Path, which: str = "final", name: str = "ppo") -> None:
+        from stable_baselines3 import PPO
+
+        model_path, stats_path = model_files(run, which)
+        self.run = Path(run)
+        self.name = name
+        self.model = PPO.load(model_path, device="cpu")
+        with open(stats_path, "rb") as f:
+            vecnorm = pickle.load(f)
+        self._obs_rms = vecnorm.obs_rms if vecnorm.norm_obs else None
+        self._clip = float(vecnorm.clip_obs)
+        self._eps = float(vecnorm.epsilon)
+
+    def normalise(self, obs: np.ndarray) -> np.ndarray:
+        if self._obs_rms is None:
+            return np.asarray(obs, dtype=np.float32)
+        rms = self._obs_rms
+        z = (np.asarray(obs, dtype=np.float64) - rms.mean) / np.sqrt(rms.var + self._eps)
+        return np.clip(z, -self._clip, self._clip).astype(np.float32)
+
+    def reset(self, env: ForwardFallEnv) -> None:
+        pass
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        action, _ = self.model.predict(self.normalise(obs), deterministic=True)
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(1), -1.0, 1.0)

@@ -1,0 +1,36 @@
+# PPO on ForwardFall-v0, rl-baselines3-zoo style: one entry per env id. Read by train/ppo.py,
+# every value type-checked on load (write floats as 3.0e-4, not 3e-4: YAML reads that as a string).
+ForwardFall-v0:
+  # --- run ---
+  n_timesteps: 3000000       # environment steps (all envs together); ~12k steps/s on 2 free cores
+  n_envs: 16                 # parallel simulations in one ForwardFallSB3VecEnv
+  torch_threads: 1           # 1 vs torch default 2: same speed here (see train/ppo.py)
+  policy: MlpPolicy
+  normalize: true            # VecNormalize on observations
+  norm_reward: true          # ... and on rewards (the stats are saved beside the model)
+  eval_freq: 100000          # steps between evaluations on the separate eval envs
+  n_eval_episodes: 48
+  checkpoint_freq: 500000    # steps between checkpoints (model + VecNormalize)
+  # --- training distribution (documented in train/ppo.py and the README) ---
+  env_kwargs:
+    mode: action
+    v0: [0.0, 1.0]                    # m/s, uniform
+    ground_stiffness: [12000.0, 20000.0]  # N/m, uniform
+    ground_damping: [800.0, 1200.0]       # N s/m, uniform
+    max_torque: 150.0                 # N m, both arms
+  # --- PPO (passed to stable_baselines3.PPO) ---
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  learning_rate: 1.0e-3
+  gamma: 0.99
+  gae_lambda: 0.95
+  clip_range: 0.2
+  ent_coef: 0.0
+  vf_coef: 0.5
+  max_grad_norm: 0.5
+  use_sde: true
+  sde_sample_freq: 4
+  policy_kwargs:
+    net_arch: [64, 64]
+    log_std_init: -2.0

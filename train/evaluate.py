@@ -1,0 +1,464 @@
+"""Compare every agent on a fixed, seeded held-out set of falls; pool PPO over the runs given.
+
+    python train/evaluate.py runs/ppo_seed0 [runs/ppo_seed1 ...] [--out DIR] [--scenarios N]
+
+Held-out set (``heldout_scenarios``): N falls (default 60) with v0 on the grid
+0, 1/(N-1), ..., 1 m/s through (26) as printed, and ground stiffness and damping drawn uniformly
+from the training ranges of the first run's config (default U[12000, 20000] N/m and
+U[800, 1200] N s/m) by a generator seeded ``HELDOUT_SEED``, a seed stream no training or
+EvalCallback environment uses, so the set is disjoint from training.
+
+Agents: ``passive``, ``exponential`` (paper: phi_Arm = 13.5 deg, lam = 4 1/s, realised as torque
+under the same 150 N m limit), ``exponential_tuned`` (if ``configs/exponential_tuned.yaml``
+exists), ``optimal`` (per-scenario CEM), ``ppo`` (each run, pooled), and for reference
+``baseline_prescribed``: baseline mode, the arms following (20) exactly with whatever torque (21)
+needs (unlimited).
+
+Per agent: peak F_y (both hands, N; per hand, N; body weights) as median and interquartile mean
+(``scipy.stats.trim_mean(x, 0.25)``) with 95 % percentile-bootstrap intervals, arrest rate,
+trunk-impact rate, share of falls with a per-hand peak above 2142 N (mean cadaver fracture load,
+Burkhart et al. 2012), median time to touchdown. Outputs in ``--out`` (default: the first run):
+``results.md``, ``results.csv`` (summary), ``episodes.csv`` (every fall), ``force_traces.png``,
+``peak_vs_v0.png``, ``learning_curves.png`` and ``fall.gif`` (PPO beside ``exponential``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a script from a clone
+
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+from scipy import stats  # noqa: E402
+
+import agents  # noqa: E402
+from fallenv.env import ForwardFallEnv  # noqa: E402
+
+ROOT = Path(__file__).resolve().parent.parent
+HELDOUT_SEED = 20_240_917
+"""Seed of the held-out ground parameters (training uses seed * 1000 + i, i < 1000)."""
+N_SCENARIOS = 60
+FRACTURE_LOAD = 2142.0
+"""N per hand, mean distal radius fracture load in cadaver tests (Burkhart et al. 2012)."""
+DEFAULT_ENV_KWARGS = {
+    "mode": "action",
+    "v0": (0.0, 1.0),
+    "ground_stiffness": (12000.0, 20000.0),
+    "ground_damping": (800.0, 1200.0),
+    "max_torque": 150.0,
+}
+
+
+def heldout_scenarios(
+    n: int = N_SCENARIOS, env_kwargs: dict | None = None, seed: int = HELDOUT_SEED
+) -> list[dict]:
+    """Reset options of the held-out falls: a v0 grid on [0, 1] m/s, seeded ground draws."""
+    kw = {**DEFAULT_ENV_KWARGS, **(env_kwargs or {})}
+    rng = np.random.default_rng(seed)
+    k_lo, k_hi = np.broadcast_to(kw["ground_stiffness"], 2)
+    b_lo, b_hi = np.broadcast_to(kw["ground_damping"], 2)
+    v0 = np.linspace(0.0, 1.0, n) if n > 1 else np.array([0.5])
+    return [
+        {
+            "v0": float(v),
+            "ground_stiffness": float(rng.uniform(k_lo, k_hi)),
+            "ground_damping": float(rng.uniform(b_lo, b_hi)),
+        }
+        for v in v0
+    ]
+
+
+@dataclass
+class Episode:
+    """One fall under one agent."""
+
+    agent: str
+    scenario: int
+    v0: float
+    peak_force_y: float
+    touchdown_time: float
+    arrested: bool
+    trunk_impact: bool
+    t: list[float] = field(default_factory=list, repr=False)
+    force_y: list[float] = field(default_factory=list, repr=False)
+
+
+def run_episode(env: ForwardFallEnv, policy, options: dict, index: int, name: str) -> Episode:
+    """Reset ``env`` to the scenario ``options`` and play ``policy`` to the end."""
+    obs, info = env.reset(seed=index, options=options)
+    if policy is not None:
+        policy.reset(env)
+    t, fy = [info["t"]], [info["force_y"]]
+    while True:
+        action = policy.act(obs) if policy is not None else np.zeros(1, np.float32)
+        obs, _, terminated, truncated, info = env.step(action)
+        t.append(info["t"])
+        fy.append(info["force_y"])
+        if terminated or truncated:
+            break
+    td = info["touchdown_time"]
+    return Episode(
+        name,
+        index,
+        options["v0"],
+        info["peak_force_y"],
+        math.nan if td is None else td,
+        info["arrested"],
+        info["trunk_impact"],
+        t,
+        fy,
+    )
+
+
+def _ci(x: np.ndarray, statistic) -> tuple[float, float]:
+    if len(x) < 3 or np.ptp(x) == 0:
+        v = float(statistic(x))
+        return v, v
+    res = stats.bootstrap(
+        (x,),
+        statistic,
+        n_resamples=2000,
+        confidence_level=0.95,
+        method="percentile",
+        random_state=np.random.default_rng(0),
+    )
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def _iqm(x, axis=-1):
+    return stats.trim_mean(x, 0.25, axis=axis)
+
+
+def summarise(episodes: list[Episode], body_weight: float) -> dict:
+    peak = np.array([e.peak_force_y for e in episodes])
+    med, iqm = float(np.median(peak)), float(_iqm(peak))
+    med_ci = _ci(peak, lambda x, axis=-1: np.median(x, axis=axis))
+    iqm_ci = _ci(peak, _iqm)
+    return {
+        "agent": episodes[0].agent,
+        "n": len(episodes),
+        "median_N": med,
+        "median_lo": med_ci[0],
+        "median_hi": med_ci[1],
+        "iqm_N": iqm,
+        "iqm_lo": iqm_ci[0],
+        "iqm_hi": iqm_ci[1],
+        "median_per_hand_N": med / 2,
+        "median_bw": med / body_weight,
+        "iqm_bw": iqm / body_weight,
+        "arrest_rate": float(np.mean([e.arrested for e in episodes])),
+        "trunk_impact_rate": float(np.mean([e.trunk_impact for e in episodes])),
+        "over_fracture": float(np.mean(peak / 2 > FRACTURE_LOAD)),
+        "touchdown_s": float(np.nanmedian([e.touchdown_time for e in episodes]))
+        if any(np.isfinite(e.touchdown_time) for e in episodes)
+        else math.nan,
+    }
+
+
+def markdown_table(rows: list[dict], extra: list[str]) -> str:
+    head = (
+        "| agent | n | median peak F_y (N, both hands) [95 % CI] | IQM (N) [95 % CI] | "
+        "median per hand (N) | median (BW) | arrest | trunk impact | per hand > 2142 N | "
+        "touchdown (s) |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    body = "".join(
+        f"| {r['agent']} | {r['n']} | {r['median_N']:.0f} [{r['median_lo']:.0f}, "
+        f"{r['median_hi']:.0f}] | {r['iqm_N']:.0f} [{r['iqm_lo']:.0f}, {r['iqm_hi']:.0f}] | "
+        f"{r['median_per_hand_N']:.0f} | {r['median_bw']:.2f} | {100 * r['arrest_rate']:.0f} % | "
+        f"{100 * r['trunk_impact_rate']:.0f} % | {100 * r['over_fracture']:.0f} % | "
+        f"{r['touchdown_s']:.3f} |\n"
+        for r in rows
+    )
+    return head + body + "".join(f"\n{line}" for line in extra) + "\n"
+
+
+def _run_env_kwargs(run: Path) -> dict:
+    with open(run / "config.yaml") as f:
+        cfg = yaml.safe_load(f)
+    return {k: tuple(v) if isinstance(v, list) else v for k, v in cfg["env_kwargs"].items()}
+
+
+OPTIMAL_CACHE = Path(__file__).resolve().parent.parent / "runs" / "optimal_cache"
+"""Plans of the optimal agent, reused across evaluations of the same held-out set."""
+
+
+def evaluate_runs(
+    runs: list[Path],
+    out: Path | None = None,
+    n_scenarios: int | None = None,
+    which: str = "final",
+    gif: bool = True,
+    cem: agents.CEMConfig | None = None,
+) -> list[dict]:
+    """Evaluate every agent (PPO from each run) and write the outputs; returns the summary."""
+    runs = [Path(r) for r in runs]
+    out = Path(out) if out else runs[0]
+    out.mkdir(parents=True, exist_ok=True)
+    env_kwargs = _run_env_kwargs(runs[0]) if runs else dict(DEFAULT_ENV_KWARGS)
+    scenarios = heldout_scenarios(n_scenarios or N_SCENARIOS, env_kwargs)
+    env = ForwardFallEnv(**env_kwargs)
+    body_weight = env.config.body.weight
+
+    # The agents. The optimal one searches all scenarios in one batch first.
+    policies: list[tuple[str, object]] = [
+        ("passive", agents.make("passive")),
+        ("exponential", agents.make("exponential")),
+    ]
+    if agents.TUNED_FILE.is_file():
+        policies.append(("exponential_tuned", agents.make("exponential_tuned")))
+    else:
+        print(
+            f"note: {agents.TUNED_FILE.name} missing, exponential_tuned skipped "
+            "(run train/tune_exponential.py)"
+        )
+    start = time.perf_counter()
+    optimal = agents.OptimalPolicy(cem)
+    optimal.prepare(
+        env.config,
+        [env.config.sample_scenario(env.np_random, s) for s in scenarios],
+        cache=OPTIMAL_CACHE,
+    )
+    print(f"optimal: CEM on {len(scenarios)} scenarios in {time.perf_counter() - start:.0f} s")
+    policies.append(("optimal", optimal))
+    ppo_names = []
+    for i, run in enumerate(runs):
+        name = "ppo" if len(runs) == 1 else f"ppo[{i}]"
+        ppo_names.append(name)
+        policies.append((name, agents.make("ppo", run=run, which=which, name=name)))
+
+    episodes: dict[str, list[Episode]] = {}
+    for name, policy in policies:
+        episodes[name] = [run_episode(env, policy, s, i, name) for i, s in enumerate(scenarios)]
+    base_env = ForwardFallEnv(**{**env_kwargs, "mode": "baseline"})
+    episodes["baseline_prescribed"] = [
+        run_episode(base_env, None, s, i, "baseline_prescribed") for i, s in enumerate(scenarios)
+    ]
+
+    # Summary, with PPO pooled over runs.
+    groups = {k: v for k, v in episodes.items() if k not in ppo_names}
+    if ppo_names:
+        pooled = [e for n in ppo_names for e in episodes[n]]
+        for e in pooled:
+            e.agent = "ppo" if len(ppo_names) > 1 else e.agent
+        groups = {
+            **{k: groups[k] for k in groups if k != "baseline_prescribed"},
+            "ppo": pooled,
+            "baseline_prescribed": groups["baseline_prescribed"],
+        }
+    rows = [summarise(v, body_weight) for v in groups.values()]
+    for r, name in zip(rows, groups, strict=True):
+        r["agent"] = name
+        if name == "ppo" and len(ppo_names) > 1:
+            r["agent"] = f"ppo (pooled, {len(ppo_names)} runs)"
+    extra = []
+    peak = {k: np.array([e.peak_force_y for e in v]) for k, v in episodes.items()}
+    if ppo_names:
+        ppo_all = np.concatenate([peak[n] for n in ppo_names])
+        exp_all = np.tile(peak["exponential"], len(ppo_names))
+        opt_all = np.tile(peak["optimal"], len(ppo_names))
+        reduction = 1 - np.median(ppo_all) / np.median(exp_all)
+        touched = opt_all > 0  # a fall with no touchdown has no peak to compare
+        ratio = np.median(ppo_all[touched] / opt_all[touched]) if touched.any() else math.nan
+        extra += [
+            f"PPO median peak vs exponential: {100 * reduction:+.1f} % lower (target >= 15 %).",
+            f"Median over scenarios of PPO peak / optimal peak: {ratio:.3f} (target <= 1.10).",
+        ]
+    extra.append(
+        f"optimal vs exponential: median peak "
+        f"{100 * (1 - np.median(peak['optimal']) / np.median(peak['exponential'])):.1f} % lower."
+    )
+    extra.append(
+        f"Held-out set: {len(scenarios)} falls, v0 grid 0..1 m/s, ground drawn with seed "
+        f"{HELDOUT_SEED}; env {env_kwargs}."
+    )
+    table = markdown_table(rows, extra)
+    print(table)
+    (out / "results.md").write_text(table)
+    with open(out / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    with open(out / "episodes.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(
+            [
+                "agent",
+                "scenario",
+                "v0",
+                "ground_stiffness",
+                "ground_damping",
+                "peak_force_y",
+                "touchdown_time",
+                "arrested",
+                "trunk_impact",
+            ]
+        )
+        for name, eps in episodes.items():
+            for e in eps:
+                s = scenarios[e.scenario]
+                w.writerow(
+                    [
+                        name,
+                        e.scenario,
+                        e.v0,
+                        s["ground_stiffness"],
+                        s["ground_damping"],
+                        e.peak_force_y,
+                        e.touchdown_time,
+                        e.arrested,
+                        e.trunk_impact,
+                    ]
+                )
+    plot_traces(episodes, out / "force_traces.png")
+    plot_peak_vs_v0(episodes, out / "peak_vs_v0.png")
+    if runs:
+        plot_learning_curves(runs, out / "learning_curves.png")
+    if gif and ppo_names:
+        make_gif(env_kwargs, scenarios, policies, ppo_names[0], out / "fall.gif")
+    print(f"outputs in {out}")
+    return rows
+
+
+def plot_traces(episodes: dict[str, list[Episode]], path: Path, picks=(0.0, 0.5, 1.0)) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    any_eps = next(iter(episodes.values()))
+    v0s = np.array([e.v0 for e in any_eps])
+    idx = [int(np.argmin(abs(v0s - p))) for p in picks]
+    fig, axes = plt.subplots(1, len(idx), figsize=(5 * len(idx), 3.6), sharey=True)
+    for ax, i in zip(np.atleast_1d(axes), idx, strict=True):
+        for name, eps in episodes.items():
+            e = eps[i]
+            ax.plot(e.t, e.force_y, label=name, lw=1.2)
+        ax.set_title(f"v0 = {v0s[i]:.2f} m/s")
+        ax.set_xlabel("t (s)")
+        ax.set_xlim(0, 1.5)
+    np.atleast_1d(axes)[0].set_ylabel("F_y, both hands (N)")
+    np.atleast_1d(axes)[-1].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_peak_vs_v0(episodes: dict[str, list[Episode]], path: Path, n_bins: int = 6) -> None:
+    """Median peak per v0 bin with the interquartile range as the interval."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.5, 4.2))
+    edges = np.linspace(0, 1, n_bins + 1)
+    for name, eps in episodes.items():
+        v0 = np.array([e.v0 for e in eps])
+        pk = np.array([e.peak_force_y for e in eps])
+        ax.scatter(v0, pk, s=6, alpha=0.35)
+        centres, med, lo, hi = [], [], [], []
+        for a, b in zip(edges[:-1], edges[1:], strict=True):
+            sel = (v0 >= a) & (v0 <= b)
+            if sel.any():
+                centres.append((a + b) / 2)
+                q = np.percentile(pk[sel], [25, 50, 75])
+                lo.append(q[0])
+                med.append(q[1])
+                hi.append(q[2])
+        line = ax.plot(centres, med, marker="o", label=name)[0]
+        ax.fill_between(centres, lo, hi, color=line.get_color(), alpha=0.15)
+    ax.axhline(2 * FRACTURE_LOAD, color="k", ls=":", lw=1, label="2 x 2142 N")
+    ax.set_xlabel("v0 (m/s)")
+    ax.set_ylabel("peak F_y, both hands (N)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_learning_curves(runs: list[Path], path: Path) -> None:
+    """Training episodes (monitor.csv, rolling mean) and the periodic evaluations."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 3.8))
+    for i, run in enumerate(runs):
+        mon = run / "monitor.csv"
+        if mon.is_file():
+            data = np.genfromtxt(mon, delimiter=",", names=True, skip_header=1)
+            if data.size > 1:
+                steps = np.cumsum(data["l"])
+                w = max(1, min(200, data.size // 20))
+                kernel = np.ones(w) / w
+                ax1.plot(
+                    steps[w - 1 :],
+                    np.convolve(data["peak_force_y"], kernel, "valid"),
+                    label=f"run {i}",
+                )
+        ev = run / "evaluations.npz"
+        if ev.is_file():
+            d = np.load(ev)
+            r = d["results"]
+            ax2.plot(d["timesteps"], r.mean(axis=1), marker="o", label=f"run {i}")
+    ax1.set_xlabel("environment steps")
+    ax1.set_ylabel("training episodes: peak F_y (N), rolling mean")
+    ax2.set_xlabel("environment steps")
+    ax2.set_ylabel("eval return (= -peak/W - penalties)")
+    for ax in (ax1, ax2):
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def make_gif(env_kwargs, scenarios, policies, ppo_name: str, path: Path) -> None:
+    """The middle scenario under PPO (left) and the exponential profile (right)."""
+    from PIL import Image
+
+    from fallenv.render import Renderer
+
+    renderer = Renderer()
+    options = scenarios[len(scenarios) // 2]
+    by_name = dict(policies)
+    strips = []
+    for name in (ppo_name, "exponential"):
+        env = ForwardFallEnv(**env_kwargs)
+        obs, _ = env.reset(seed=0, options=options)
+        policy = by_name[name]
+        policy.reset(env)
+        label = f"{name}, v0 = {env.scenario.v0:.2f} m/s"
+        frames = [renderer.rgb_array(env.frame(label))]
+        done = False
+        while not done:
+            obs, _, term, trunc, _ = env.step(policy.act(obs))
+            done = term or trunc
+            frames.append(renderer.rgb_array(env.frame(label)))
+        strips.append(frames[::2])
+    n = max(len(s) for s in strips)
+    strips = [s + [s[-1]] * (n - len(s)) for s in strips]
+    images = [Image.fromarray(np.concatenate([a, b], axis=1)) for a, b in zip(*strips, strict=True)]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=40, loop=0)
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("runs", nargs="+", help="run folders of train/ppo.py")
+    p.add_argument("--out", default=None, help="output folder (default: the first run)")
+    p.add_argument("--scenarios", type=int, default=N_SCENARIOS, help="held-out set size")
+    p.add_argument("--which", choices=("final", "best"), default="final", help="PPO model")
+    p.add_argument("--no-gif", action="store_true")
+    args = p.parse_args(argv)
+    evaluate_runs(args.runs, args.out, args.scenarios, args.which, gif=not args.no_gif)
+
+
+if __name__ == "__main__":
+    main()
