@@ -2,8 +2,8 @@
 # every value type-checked on load (write floats as 3.0e-4, not 3e-4: YAML reads that as a string).
 ForwardFall-v0:
   # --- run ---
-  n_timesteps: 3000000       # environment steps (all envs together); ~12k steps/s on 2 free cores
-  n_envs: 16                 # parallel simulations in one ForwardFallSB3VecEnv
+  n_timesteps: 6000000       # environment steps (all envs together); ~15k steps/s on 2 free cores
+  n_envs: 32                 # parallel simulations in one ForwardFallSB3VecEnv
   torch_threads: 1           # 1 vs torch default 2: same speed here (see train/ppo.py)
   policy: MlpPolicy
   normalize: true            # VecNormalize on observations
@@ -20,7 +20,7 @@ ForwardFall-v0:
     max_torque: 150.0                 # N m, both arms
   # --- PPO (passed to stable_baselines3.PPO) ---
   n_steps: 256
-  batch_size: 512
+  batch_size: 1024
   n_epochs: 10
   learning_rate: 1.0e-3
   gamma: 0.99
