@@ -263,8 +263,10 @@ def test_ranges_are_sampled_and_options_override():
     ],
 )
 def test_bad_arguments_raise_value_error_naming_them(kwargs, name):
-    with pytest.raises(ValueError, match=name):
-        gym.make("ForwardFall-v0", **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # gym.make's own warning about an unknown render mode
+        with pytest.raises(ValueError, match=name):
+            gym.make("ForwardFall-v0", **kwargs)
 
 
 def test_bad_reset_options_and_nan_action_raise():

@@ -337,12 +337,16 @@ def plot_traces(episodes: dict[str, list[Episode]], path: Path, picks=(0.0, 0.5,
     idx = [int(np.argmin(abs(v0s - p))) for p in picks]
     fig, axes = plt.subplots(1, len(idx), figsize=(5 * len(idx), 3.6), sharey=True)
     for ax, i in zip(np.atleast_1d(axes), idx, strict=True):
+        landed = []
         for name, eps in episodes.items():
             e = eps[i]
             ax.plot(e.t, e.force_y, label=name, lw=1.2)
+            landed += [t for t, f in zip(e.t, e.force_y, strict=True) if f != 0.0][:1]
+        # From 0.3 s before the first touchdown to 0.6 s after it: the impacts, not the flight.
+        first = min(landed, default=0.3)
+        ax.set_xlim(max(first - 0.3, 0.0), first + 0.6)
         ax.set_title(f"v0 = {v0s[i]:.2f} m/s")
         ax.set_xlabel("t (s)")
-        ax.set_xlim(0, 1.5)
     np.atleast_1d(axes)[0].set_ylabel("F_y, both hands (N)")
     np.atleast_1d(axes)[-1].legend(fontsize=7)
     fig.tight_layout()
