@@ -59,11 +59,18 @@ def test_string_number_is_rejected_with_the_key(tmp_path):
         ({"policy_kwargs": {"log_std_init": "-2"}}, TypeError, "policy_kwargs.log_std_init"),
         ({"env_kwargs": {"v0": [0.0, 20.0]}}, ValueError, "env_kwargs"),
         ({"batch_size": 0}, ValueError, "batch_size"),
+        ({"lr_schedule": "cosine"}, ValueError, "lr_schedule"),
     ],
 )
 def test_bad_values_are_rejected(tmp_path, settings, error, match):
     with pytest.raises(error, match=match):
         tc.load(_write(tmp_path, settings))
+
+
+def test_linear_schedule_decays_to_zero(tmp_path):
+    cfg = tc.load(_write(tmp_path, {"learning_rate": 1.0e-3, "lr_schedule": "linear"}))
+    lr = cfg.ppo_kwargs()["learning_rate"]
+    assert lr(1.0) == pytest.approx(1e-3) and lr(0.25) == pytest.approx(2.5e-4) and lr(0.0) == 0.0
 
 
 def test_overrides_are_yaml_and_type_checked(tmp_path):

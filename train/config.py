@@ -46,6 +46,9 @@ class TrainConfig:
     batch_size: int = 512
     n_epochs: int = 10
     learning_rate: float = 1e-3
+    """initial learning rate."""
+    lr_schedule: str = "constant"
+    """"constant", or "linear": decays to 0 over n_timesteps (rl-zoo's lin_ schedules)."""
     gamma: float = 0.99
     gae_lambda: float = 0.95
     clip_range: float = 0.2
@@ -78,6 +81,8 @@ class TrainConfig:
             "target_kl",
         ]
         kw = {k: getattr(self, k) for k in keys}
+        if self.lr_schedule == "linear":
+            kw["learning_rate"] = LinearSchedule(self.learning_rate)
         kw["policy_kwargs"] = _policy_kwargs(self.policy_kwargs)
         return kw
 
@@ -88,6 +93,18 @@ class TrainConfig:
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
+
+@dataclass(frozen=True)
+class LinearSchedule:
+    """Learning rate ``initial * progress_remaining`` (SB3 passes 1 at the start, 0 at the end)."""
+
+    initial: float
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.initial * progress_remaining
+
+
+LR_SCHEDULES = ("constant", "linear")
 
 _POLICY_KWARGS: dict[str, tuple[type, ...]] = {
     "net_arch": (list, dict),
@@ -176,6 +193,10 @@ def validate(raw: dict[str, Any], source: str = "config") -> TrainConfig:
     ):
         if key in values and values[key] < 1:
             raise ValueError(f"{key}: must be >= 1, got {values[key]}")
+    if values.get("lr_schedule", "constant") not in LR_SCHEDULES:
+        raise ValueError(
+            f"lr_schedule: must be one of {LR_SCHEDULES}, got {values['lr_schedule']!r}"
+        )
     cfg = TrainConfig(**values)
     from fallenv.env_config import EnvConfig
 
