@@ -121,16 +121,28 @@ def test_heldout_set_is_fixed_and_spans_v0():
 
 
 class _Interrupt(BaseCallback):
-    """Raises KeyboardInterrupt after ``n`` steps, as Ctrl-C would."""
+    """Raises ``error`` (KeyboardInterrupt, as Ctrl-C would) after ``n`` steps."""
 
-    def __init__(self, n: int) -> None:
+    def __init__(self, n: int, error: type[BaseException] = KeyboardInterrupt) -> None:
         super().__init__()
         self.n = n
+        self.error = error
 
     def _on_step(self) -> bool:
         if self.n_calls >= self.n:
-            raise KeyboardInterrupt
+            raise self.error
         return True
+
+
+def test_a_crash_saves_what_was_learned(tmp_path):
+    out = tmp_path / "run"
+    with pytest.raises(FloatingPointError):
+        ppo.main(
+            ["--out", str(out), "--no-eval", *TINY],
+            extra_callbacks=[_Interrupt(300, FloatingPointError)],
+        )
+    assert 0 < PPO.load(out / "model.zip").num_timesteps < 3000
+    assert (out / "vecnormalize.pkl").is_file()
 
 
 def test_interrupt_saves_and_resume_finishes(tmp_path):

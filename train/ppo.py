@@ -187,9 +187,10 @@ def main(argv: list[str] | None = None, extra_callbacks: list[BaseCallback] | No
                 reset_num_timesteps=not args.resume,
                 tb_log_name="ppo",
             )
-    except KeyboardInterrupt:
+    except BaseException as error:  # Ctrl-C or a crash: keep what was learned, then re-raise
         save(model, run)
-        print(f"\ninterrupted at {model.num_timesteps} steps; saved to {run}")
+        what = "interrupted" if isinstance(error, KeyboardInterrupt) else f"stopped by {error!r}"
+        print(f"\n{what} at {model.num_timesteps} steps; saved to {run}")
         print(f"continue with: python train/ppo.py --resume {run}")
         raise
     save(model, run)
