@@ -2,7 +2,7 @@
 # every value type-checked on load (write floats as 3.0e-4, not 3e-4: YAML reads that as a string).
 ForwardFall-v0:
   # --- run ---
-  n_timesteps: 6000000       # environment steps (all envs together); ~15k steps/s on 2 free cores
+  n_timesteps: 12000000      # environment steps (all envs together); ~18k steps/s on 2 free cores
   n_envs: 32                 # parallel simulations in one ForwardFallSB3VecEnv
   torch_threads: 1           # 1 vs torch default 2: same speed here (see train/ppo.py)
   policy: MlpPolicy
@@ -23,6 +23,7 @@ ForwardFall-v0:
   batch_size: 1024
   n_epochs: 10
   learning_rate: 1.0e-3
+  lr_schedule: linear         # decays to 0 over n_timesteps
   gamma: 0.99
   gae_lambda: 0.95
   clip_range: 0.2
