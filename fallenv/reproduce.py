@@ -16,7 +16,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -232,6 +232,16 @@ class CurveResult:
         return {k: f"{v:.6g}" if isinstance(v, float) else str(v) for k, v in values.items()}
 
 
+def figure_curves(
+    fig: dict[str, Any], defaults: dict[str, Any]
+) -> Iterator[tuple[dict[str, Any], dict[str, float]]]:
+    """(panel, scenario parameters) of every curve of one figure of the configuration."""
+    for panel in fig["panels"]:
+        for curve in panel["curves"]:
+            merged = {**_SIMULATE_DEFAULTS, **defaults, **panel.get("fixed", {}), **curve}
+            yield panel, {key: float(merged[key]) for key in SCENARIO_KEYS}
+
+
 def run_figures(
     config: dict[str, Any], *, dynamics: str | None = None, progress: Progress | None = None
 ) -> list[CurveResult]:
@@ -249,22 +259,19 @@ def run_figures(
         start = time.perf_counter()
         t_max = float(fig["t_max"])
         n = 0
-        for panel in fig["panels"]:
-            for curve in panel["curves"]:
-                merged = {**_SIMULATE_DEFAULTS, **defaults, **panel.get("fixed", {}), **curve}
-                params = {key: float(merged[key]) for key in SCENARIO_KEYS}
-                trajectory = simulate(**params, dynamics=dynamics, t_max=t_max)
-                results.append(
-                    CurveResult(
-                        figure=name,
-                        panel=str(panel["label"]),
-                        **params,
-                        dynamics=dynamics,
-                        t_max=t_max,
-                        trajectory=trajectory,
-                    )
+        for panel, params in figure_curves(fig, defaults):
+            trajectory = simulate(**params, dynamics=dynamics, t_max=t_max)
+            results.append(
+                CurveResult(
+                    figure=name,
+                    panel=str(panel["label"]),
+                    **params,
+                    dynamics=dynamics,
+                    t_max=t_max,
+                    trajectory=trajectory,
                 )
-                n += 1
+            )
+            n += 1
         if progress is not None:
             progress(f"{name}: {n} curves simulated in {time.perf_counter() - start:.2f} s")
     return results

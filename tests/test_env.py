@@ -14,20 +14,14 @@ import fallenv
 from fallenv import integrator as ix
 from fallenv.env import ForwardFallEnv
 from fallenv.reference import reference
-from fallenv.reproduce import load_config
-
-SCENARIO_KEYS = ("arm_angle_deg", "v0", "lam", "ground_stiffness", "ground_damping")
+from fallenv.reproduce import figure_curves, load_config
 
 
 def figure_scenarios():
     config = load_config()
-    defaults = config.get("defaults", {})
     for name, fig in config["figures"].items():
-        for panel in fig["panels"]:
-            for curve in panel["curves"]:
-                merged = {**defaults, **panel.get("fixed", {}), **curve}
-                params = {k: float(merged[k]) for k in SCENARIO_KEYS if k in merged}
-                yield name, params, float(fig["t_max"])
+        for _, params in figure_curves(fig, config.get("defaults", {})):
+            yield name, params, float(fig["t_max"])
 
 
 def run_episode(env, actions=None, seed=0, options=None):
