@@ -119,7 +119,7 @@ def _warm_start(
     from agents.exponential import ExponentialPolicy
 
     env = ForwardFallEnv(**_env_kwargs(config))
-    env.reset(seed=0, options=_options(scenario))
+    env.reset(seed=0, options=config.values_of(scenario))
     policy = ExponentialPolicy(arm_angle_deg=arm_angle_deg, lam=lam)
     policy.reset(env)
     times, actions = [], []
@@ -139,17 +139,6 @@ def _env_kwargs(config: EnvConfig) -> dict:
     kw = asdict(config)
     kw.pop("phi0")
     return kw
-
-
-def _options(scenario: Scenario) -> dict:
-    g = scenario.ground
-    return {
-        "v0": scenario.v0,
-        "ground_stiffness": g.ky,
-        "ground_damping": g.by,
-        "phi0": scenario.phi0,
-        "lam": scenario.lam,
-    }
 
 
 def optimise(

@@ -6,7 +6,6 @@ vector env, so environment i of a batch replays a single ``ForwardFallEnv`` seed
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -16,6 +15,7 @@ from fallenv import integrator as ix
 from fallenv import task as tk
 from fallenv.env import info_from_row
 from fallenv.env_config import EnvConfig
+from fallenv.kinematics import hand_position
 
 
 class FallBatch:
@@ -79,12 +79,9 @@ class FallBatch:
         return info_from_row(self.rows[i], self.out[i], self.weight, self.base)
 
     def infos(self) -> dict[str, np.ndarray]:
-        """The single environment's ``info`` keys as arrays (``touchdown_time`` NaN before).
-
-        Hand position by (4), in array form.
-        """
+        """The single environment's ``info`` keys as arrays (``touchdown_time`` NaN before)."""
         r, o = self.rows, self.out
-        hand_x, hand_y = _hand(self.base, r[:, ix.PHI1], r[:, ix.PHI2])
+        hand_x, hand_y = hand_position(self.base, r[:, ix.PHI1], r[:, ix.PHI2])
         peak = r[:, ix.PEAK_FY].copy()
         return {
             "t": r[:, ix.T].copy(),
@@ -108,11 +105,3 @@ class FallBatch:
             "reward_impact": o[:, tk.OUT_IMPACT].copy(),
             "reward_torque": o[:, tk.OUT_TORQUE].copy(),
         }
-
-
-def _hand(m, phi1: np.ndarray, phi2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    al = math.pi - phi1 - phi2
-    return (
-        m.l1 * np.cos(phi1) + m.l2 * np.cos(al),
-        m.l1 * np.sin(phi1) - m.l2 * np.sin(al),
-    )

@@ -97,7 +97,7 @@ class EnvConfig:
             v.pop("arm_angle_deg")
         check_choice("mode", v.get("mode", "action"), MODES)
         check_choice("dynamics", v.get("dynamics", "paper"), DYNAMICS)
-        for name in ("max_torque", "t_max", "control_dt", "physics_dt", "arrest_hold"):
+        for name in ("t_max", "control_dt", "physics_dt", "arrest_hold"):
             if name in v:
                 v[name] = check_positive(name, v[name])
         for name, lo, hi in (
@@ -111,7 +111,7 @@ class EnvConfig:
             if name in v:
                 v[name] = check_range(name, v[name], lo, hi)
         if "max_torque" in v:
-            check_range("max_torque", v["max_torque"], 0.0, 2000.0, low_open=True)
+            v["max_torque"] = check_range("max_torque", v["max_torque"], 0.0, 2000.0, low_open=True)
         cfg = cls(**v)
         n = cfg.control_dt / cfg.physics_dt
         if abs(n - round(n)) > 1e-9 * n or round(n) < 1:
@@ -209,7 +209,6 @@ class EnvConfig:
             "lam": scenario.lam,
             "ground_stiffness": scenario.ground.ky,
             "ground_damping": scenario.ground.by,
-            "arm_angle_deg": scenario.arm_angle_deg,
         }
 
     def sample_scenario(self, rng: np.random.Generator, options: dict | None = None) -> Scenario:
