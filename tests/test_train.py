@@ -529,6 +529,17 @@ def test_the_envelope_and_v1s_reward_are_config_overrides(tmp_path):
         tc.load(ROOT / "configs" / "ppo.yaml", ["env_kwargs.dynamics=[paper, exact]"])
 
 
+def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
+    """configs/envelope.yaml = configs/ppo.yaml + the overrides the README's envelope runs used."""
+    envelope = tc.load(ROOT / "configs" / "envelope.yaml")
+    overridden = tc.load(
+        ROOT / "configs" / "ppo.yaml",
+        [*ENVELOPE_OVERRIDES, "frame_stack=4", f"n_timesteps={envelope.n_timesteps}"],
+    )
+    assert envelope == overridden
+    assert envelope.frame_stack == 4 and envelope.n_timesteps == 10_000_000
+
+
 def test_frame_stacked_run_plays_as_it_was_trained_and_resumes(tmp_path):
     """frame_stack 3: VecFrameStack outside VecNormalize in training; the ``ppo`` agent stacks
     the same normalised frames itself, so its actions are the model's on the training wrappers."""
