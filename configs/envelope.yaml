@@ -28,7 +28,7 @@ ForwardFall-v0:
     max_torque: 150.0                     # N m, both arms
   n_steps: 256
   batch_size: 1024
-  n_epochs: 10
+  n_epochs: 10                # as the README's envelope runs were trained
   learning_rate: lin_1.0e-3   # rl-zoo3 style: 1e-3 decaying linearly to 0 over n_timesteps
   gamma: 0.99
   gae_lambda: 0.95

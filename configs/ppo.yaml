@@ -6,7 +6,7 @@
 
 # rl-zoo3's section: only keys rl-zoo3 knows, the rest go to stable_baselines3.PPO.
 ForwardFall-v0:
-  n_timesteps: 12000000      # environment steps (all envs together); ~18k steps/s on 2 free cores
+  n_timesteps: 7000000       # environment steps (all envs together); ~11k steps/s on 2 free cores
   n_envs: 32                 # parallel simulations (train/ppo.py: one ForwardFallSB3VecEnv)
   policy: MlpPolicy
   normalize: true            # VecNormalize on observations and rewards (stats saved beside the model)
@@ -19,7 +19,7 @@ ForwardFall-v0:
     max_torque: 150.0                     # N m, both arms
   n_steps: 256
   batch_size: 1024
-  n_epochs: 10
+  n_epochs: 5                 # 10: about 8k steps/s instead of 11k, no better held-out result (README)
   learning_rate: lin_1.0e-3   # rl-zoo3 style: 1e-3 decaying linearly to 0 over n_timesteps
   gamma: 0.99
   gae_lambda: 0.95

@@ -534,7 +534,13 @@ def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
     envelope = tc.load(ROOT / "configs" / "envelope.yaml")
     overridden = tc.load(
         ROOT / "configs" / "ppo.yaml",
-        [*ENVELOPE_OVERRIDES, "frame_stack=4", f"n_timesteps={envelope.n_timesteps}"],
+        # the envelope runs kept the 10 epochs the default had then
+        [
+            *ENVELOPE_OVERRIDES,
+            "frame_stack=4",
+            "n_epochs=10",
+            f"n_timesteps={envelope.n_timesteps}",
+        ],  # fmt: skip
     )
     assert envelope == overridden
     assert envelope.frame_stack == 4 and envelope.n_timesteps == 10_000_000
