@@ -540,7 +540,7 @@ def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
             "frame_stack=4",
             "n_epochs=10",
             f"n_timesteps={envelope.n_timesteps}",
-        ],  # fmt: skip
+        ],
     )
     assert envelope == overridden
     assert envelope.frame_stack == 4 and envelope.n_timesteps == 10_000_000

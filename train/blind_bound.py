@@ -56,6 +56,8 @@ OPTIMUM = CEMConfig(population=64, iterations=15, fine_population=32, fine_itera
 SEED = 20261213
 """Seed of the grounds drawn and of the search."""
 CONTACT = OBS_NAMES.index("contact")
+NOISE_KNOTS = CEMConfig().n_knots
+"""Knots of the smooth perturbations over the episode, as the optimal agent's (31)."""
 JOINT_STAGES = 2
 """Stages of the joint search, 40 iterations each (on one fall start a third stage moved the
 median ratio by 4e-3, a fourth by 3e-4)."""
@@ -110,7 +112,7 @@ def objective(ep: Episodes, optimum: np.ndarray, soft: np.ndarray) -> np.ndarray
 
 
 def _smooth(z: np.ndarray, times: np.ndarray) -> np.ndarray:
-    """Values at 31 knots over the episode (last axis), interpolated to every control step."""
+    """Values at knots spread over the episode (last axis), interpolated to every control step."""
     knots = np.linspace(0.0, times[-1], z.shape[-1])
     flat = z.reshape(-1, z.shape[-1])
     return np.stack([np.interp(times, knots, row) for row in flat]).reshape(
@@ -128,17 +130,17 @@ def refit_suffixes(
     iterations: int = 15,
     population: int = 32,
 ) -> tuple[np.ndarray, Episodes]:
-    """For a fixed prefix, a broad CEM (std 0.3 at 31 knots) on each ground's suffix alone;
+    """For a fixed prefix, a broad CEM (std 0.3 at ``NOISE_KNOTS``) on each ground's suffix alone;
     returns the best suffixes and their episodes."""
     times = step_times(config)
     n_g = len(scenarios)
     best = suffix.copy()
     best_ep = shared_prefix_episodes(config, scenarios, prefix[None], best[None])
     best_cost = np.where(best_ep.arrested[0], 0.0, 1000.0) + best_ep.cost[0] / optimum
-    mean, std = best.copy(), np.full((n_g, 31), 0.3)
+    mean, std = best.copy(), np.full((n_g, NOISE_KNOTS), 0.3)
     for _ in range(iterations):
-        cand = _as_played(mean[None] + _smooth(std * rng.standard_normal((population, n_g, 31)),
-                                               times))  # fmt: skip
+        z = std * rng.standard_normal((population, n_g, NOISE_KNOTS))
+        cand = _as_played(mean[None] + _smooth(z, times))
         cand[0] = best
         ep = shared_prefix_episodes(config, scenarios, np.repeat(prefix[None], population, 0),
                                     cand)  # fmt: skip
@@ -149,7 +151,7 @@ def refit_suffixes(
                 best_cost[g], best[g] = score[order[0, g], g], cand[order[0, g], g]
             elite = cand[order[:6, g], g]
             mean[g] = elite.mean(axis=0)
-            std[g] = np.maximum(np.interp(np.linspace(0, times[-1], 31), times,
+            std[g] = np.maximum(np.interp(np.linspace(0, times[-1], NOISE_KNOTS), times,
                                           elite.std(axis=0)), 0.02)  # fmt: skip
     return best, shared_prefix_episodes(config, scenarios, prefix[None], best[None])
 
@@ -165,17 +167,17 @@ def joint_search(
     iterations: int = 40,
     population: int = 48,
 ) -> tuple[np.ndarray, np.ndarray, Episodes]:
-    """CEM on prefix and suffixes together, smooth perturbations (std 0.05 at 31 knots)."""
+    """CEM on prefix and suffixes together, smooth perturbations (std 0.05 at ``NOISE_KNOTS``)."""
     times = step_times(config)
     n_g = len(scenarios)
     best_p, best_s = prefix.copy(), suffix.copy()
     ep = shared_prefix_episodes(config, scenarios, best_p[None], best_s[None])
     best_obj = float(objective(ep, optimum, soft)[0])
     mp, ms = best_p.copy(), best_s.copy()
-    sp, ss = np.full(31, 0.05), np.full((n_g, 31), 0.05)
+    sp, ss = np.full(NOISE_KNOTS, 0.05), np.full((n_g, NOISE_KNOTS), 0.05)
     for _ in range(iterations):
-        zp = rng.standard_normal((population, 31)) * sp
-        zs = rng.standard_normal((population, n_g, 31)) * ss
+        zp = rng.standard_normal((population, NOISE_KNOTS)) * sp
+        zs = rng.standard_normal((population, n_g, NOISE_KNOTS)) * ss
         cp, cs = _as_played(mp + _smooth(zp, times)), _as_played(ms + _smooth(zs, times))
         cp[0], cs[0] = best_p, best_s
         obj = objective(shared_prefix_episodes(config, scenarios, cp, cs), optimum, soft)
