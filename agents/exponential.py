@@ -20,10 +20,10 @@ from typing import Any
 import numpy as np
 
 from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.arm_profile import exponential_profile, phi0_from_arm_angle
-from fallenv.physics.dynamics import prescribed_drive
-from fallenv.physics.shoulder import stop_torque
-from fallenv.physics.state import PhysicalState
+from fallenv.physics.paper.arm_profile import exponential_profile, phi0_from_arm_angle
+from fallenv.physics.paper.dynamics import prescribed_drive
+from fallenv.physics.paper.shoulder import stop_torque
+from fallenv.physics.paper.state import PhysicalState
 
 PAPER_ARM_ANGLE_DEG = 13.5
 """deg, phi_Arm of the paper's figures."""

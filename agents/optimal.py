@@ -24,12 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
+from fallenv.core.rows import flag
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.config import EnvConfig
 from fallenv.envs.single import ForwardFallEnv
 from fallenv.envs.task import Out
-from fallenv.physics.scenario import Scenario
-from fallenv.physics.state import flag
+from fallenv.physics.paper.scenario import Scenario
 
 
 @dataclass(frozen=True)
@@ -327,7 +327,7 @@ class OptimalPolicy:
         todo_warm = None if warm is None else [warm[i] for i in todo_i]
         path = None
         if cache is not None:
-            from fallenv._jit import sources_digest
+            from fallenv.core.jit import sources_digest
 
             warm_digest = hashlib.sha256()
             for seqs in todo_warm or []:

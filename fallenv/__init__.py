@@ -6,9 +6,13 @@ Gymnasium), ``fallenv.envs`` (the task and the Gymnasium and SB3 front ends), an
 (baseline mode); importing the package registers ``ForwardFall-v0``.
 """
 
-from fallenv.physics.parameters import PAPER, BodyParameters, GroundParameters
-from fallenv.physics.scenario import Scenario
-from fallenv.simulate import Trajectory, simulate
+from fallenv import _deprecated
+
+_deprecated.install()  # before anything can import an old module name
+
+from fallenv.physics.paper.parameters import PAPER, BodyParameters, GroundParameters  # noqa: E402
+from fallenv.physics.paper.scenario import Scenario  # noqa: E402
+from fallenv.simulate import Trajectory, simulate  # noqa: E402
 
 __all__ = ["PAPER", "BodyParameters", "GroundParameters", "Scenario", "Trajectory", "simulate"]
 __version__ = "0.1.0"

@@ -29,7 +29,7 @@ import numba
 import numpy as np
 
 import fallenv  # noqa: F401 - registers ForwardFall-v0
-from fallenv.physics.scenario import SCENARIO_LIMITS
+from fallenv.physics.paper.scenario import SCENARIO_LIMITS
 
 BATCH_SIZES = (16, 64, 256, 1024)
 ELBOW_BATCH_SIZES = (16, 64, 256)

@@ -15,9 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from fallenv.physics.kinematics import hand_position, shoulder_position
-from fallenv.physics.parameters import Body, BodyParameters
-from fallenv.physics.state import PhysicalState, physical_state
+from fallenv.physics.paper.kinematics import hand_position, shoulder_position
+from fallenv.physics.paper.parameters import Body, BodyParameters
+from fallenv.physics.paper.state import PhysicalState, physical_state
 
 # World window that must always be visible: the standing body with its head (about 1.65 m) and
 # the fallen body reaching about 1.9 m forward, with a strip of ground below y = 0.
@@ -115,7 +115,7 @@ class Frame:
 
     @classmethod
     def from_row(cls, row: np.ndarray, label: str = "") -> Frame:
-        """The frame of a simulation's state row (``fallenv.physics.state``)."""
+        """The frame of a simulation's state row (``fallenv.physics.paper.state``)."""
         return cls.from_state(physical_state(row), label)
 
 

@@ -22,8 +22,8 @@ from typing import Any
 
 import numpy as np
 
-from fallenv.physics.kinematics import hand_velocity, shoulder_position
-from fallenv.physics.parameters import DYNAMICS, PAPER
+from fallenv.physics.paper.kinematics import hand_velocity, shoulder_position
+from fallenv.physics.paper.parameters import DYNAMICS, PAPER
 from fallenv.simulate import Trajectory, simulate
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "data" / "paper_figures.yaml"

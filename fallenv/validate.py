@@ -43,12 +43,12 @@ from fallenv.physics.elbow.kinematics import hand_velocity
 from fallenv.physics.elbow.model import ElbowModelParameters
 from fallenv.physics.elbow.muscles import MuscleParameters
 from fallenv.physics.elbow.segments import (
-    _DE_LEVA_LENGTHS,  # the stature the de Leva presets are built on, one place
+    DE_LEVA_LENGTHS,  # the stature the de Leva presets are built on, one place
     DE_LEVA_MASS,
     ChainParameters,
     Segment,
-    _scaled,  # de Leva's Table 4 scaled to a body, as the standing preset does it
     de_leva_segments,
+    scaled_segment,  # de Leva's Table 4 scaled to a body, as the standing preset does it
 )
 from fallenv.physics.elbow.state import Field
 from fallenv.physics.elbow.strategies import STRATEGIES, controls, model_for, strategy
@@ -291,7 +291,7 @@ def _subject(sex: str = "male") -> dict[str, float]:
     """The de Leva mean subject's weight (N) and stature (m), the units of the table."""
     return {
         "body_weight": DE_LEVA_MASS[sex] * ChainParameters().g,
-        "body_height": _DE_LEVA_LENGTHS[sex]["stature"],
+        "body_height": DE_LEVA_LENGTHS[sex]["stature"],
     }
 
 
@@ -312,9 +312,10 @@ def kneeling_chain(sex: str = "male") -> ChainParameters:
     mean man, is DeGoede & Ashton-Miller's "1-m shoulder height", which is why the kneeling
     start is taken for their protocol (their abstract does not describe the start).
     """
-    height, mass = _DE_LEVA_LENGTHS[sex]["stature"], DE_LEVA_MASS[sex]
-    parts = [_scaled(sex, "head", height, mass, False), _scaled(sex, "trunk", height, mass, False),
-             _scaled(sex, "thigh", height, mass, True)]  # fmt: skip
+    height, mass = DE_LEVA_LENGTHS[sex]["stature"], DE_LEVA_MASS[sex]
+    parts = [scaled_segment(sex, "head", height, mass, False),
+             scaled_segment(sex, "trunk", height, mass, False),
+             scaled_segment(sex, "thigh", height, mass, True)]  # fmt: skip
     top = sum(s.l for s in parts)
     layers = []  # (mass, height of the centre of mass above the knees, inertia about it)
     for s in parts:
@@ -339,7 +340,7 @@ def degoede_fall(strategy_name: str, hand: ContactParameters = HAND_ON_PADDING) 
 def paper_model_peak_bw() -> float:
     """Body weights (both hands) of the paper's model, ``fallenv.simulate()`` at its defaults
     (v0 = 0, phi_Arm = 13.5 deg, lambda = 4 1/s, Table 1's body of 68.4 kg)."""
-    from fallenv.physics.parameters import BodyParameters
+    from fallenv.physics.paper.parameters import BodyParameters
     from fallenv.simulate import simulate
 
     return simulate().peak_force_y / BodyParameters().weight

@@ -10,7 +10,7 @@ import agents
 import fallenv  # noqa: F401
 from agents.optimal import CEMConfig, optimise
 from fallenv.envs.config import EnvConfig
-from fallenv.physics.scenario import Scenario
+from fallenv.physics.paper.scenario import Scenario
 
 SMALL_CEM = {"population": 16, "iterations": 2, "n_knots": 8}
 TEST_KWARGS = {"optimal": SMALL_CEM}

@@ -8,8 +8,8 @@ import pytest
 from agents.optimal import _as_played, episode_returns, step_times
 from fallenv.envs.config import EnvConfig
 from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.parameters import GroundParameters
-from fallenv.physics.scenario import Scenario
+from fallenv.physics.paper.parameters import GroundParameters
+from fallenv.physics.paper.scenario import Scenario
 from train import blind_bound
 
 CONFIG = EnvConfig.from_kwargs(**blind_bound.ENV_KWARGS)

@@ -12,17 +12,17 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from fallenv.physics import integrator as ix
-from fallenv.physics.dynamics import (
+from fallenv.physics.paper import integrator as ix
+from fallenv.physics.paper.dynamics import (
     mechanical_energy,
     prescribed_drive,
     residuals,
     shoulder_torque_required,
     torque_drive,
 )
-from fallenv.physics.parameters import BodyParameters, GroundParameters, model
-from fallenv.physics.scenario import Scenario, initial_row, torque_drive_spec
-from fallenv.physics.state import Field as F
+from fallenv.physics.paper.parameters import BodyParameters, GroundParameters, model
+from fallenv.physics.paper.scenario import Scenario, initial_row, torque_drive_spec
+from fallenv.physics.paper.state import Field as F
 
 BODY = BodyParameters()
 

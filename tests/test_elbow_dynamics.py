@@ -171,8 +171,8 @@ def test_energy_balance_with_damping_torques_and_hand_force():
 
 
 def test_hand_reaches_the_paper_hand_with_the_elbow_straight():
-    from fallenv.physics.kinematics import hand_position as paper_hand
-    from fallenv.physics.parameters import BodyParameters
+    from fallenv.physics.paper.kinematics import hand_position as paper_hand
+    from fallenv.physics.paper.parameters import BodyParameters
 
     b = BodyParameters().record()
     for phi1, phi2 in ((1.2, 0.4), (math.pi / 2, 0.0), (0.7, 1.9)):

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from fallenv.core.rows import STATUS_NONFINITE, STATUS_OK
 from fallenv.physics.elbow import integrator as ix
 from fallenv.physics.elbow.contact import ContactParameters
 from fallenv.physics.elbow.dynamics import mechanical_energy
@@ -15,8 +16,7 @@ from fallenv.physics.elbow.reference import reference
 from fallenv.physics.elbow.segments import ChainParameters
 from fallenv.physics.elbow.state import STATE_FIELDS
 from fallenv.physics.elbow.state import Field as F
-from fallenv.physics.parameters import GroundParameters
-from fallenv.physics.state import STATUS_NONFINITE, STATUS_OK
+from fallenv.physics.paper.parameters import GroundParameters
 
 DEFAULT = ElbowModelParameters()
 ARREST = np.array([0.5, 0.1, 0.2, 0.6, 0.0, 0.0])  # excitations (shoulder f/e, elbow f/e)
@@ -211,9 +211,9 @@ def test_energy_is_conserved_by_the_integrator():
 
 
 def test_locked_elbow_equals_the_papers_consistent_torque_drive():
-    from fallenv.physics import integrator as paper_ix
-    from fallenv.physics.scenario import Scenario, initial_row, torque_drive_spec
-    from fallenv.physics.state import Field as PF
+    from fallenv.physics.paper import integrator as paper_ix
+    from fallenv.physics.paper.scenario import Scenario, initial_row, torque_drive_spec
+    from fallenv.physics.paper.state import Field as PF
 
     p = _no_contact_model(elbow="locked")
     scenario = Scenario(ground=GroundParameters(0.0, 0.0, 0.0, 0.0), dynamics="consistent")
@@ -238,7 +238,7 @@ def test_locked_elbow_equals_the_papers_consistent_torque_drive():
 def test_end_stops_never_pull_and_match_the_shoulders_law_entering():
     st = DEFAULT.ranges.record()
     k, d = st.elbow_stiffness, st.elbow_damping
-    from fallenv.physics.shoulder import stop_torque
+    from fallenv.physics.paper.shoulder import stop_torque
 
     for depth in (1e-3, 0.02, 0.1):
         for rate in (-3.0, 0.0, 2.0):

@@ -4,8 +4,8 @@ MuJoCo builds its equations of motion from the body tree alone, so agreement of 
 three-link chain (hinges at the feet, shoulder and elbow, joint damping, motors at shoulder and
 elbow) is an independent check of the closed form, here integrated both by a plain RK4 of the
 accelerations and by the model's own ``advance``. With the elbow locked straight, the model must
-reproduce the paper's consistent torque drive (``fallenv.physics.integrator.advance``; the same
-check through ``advance`` is in ``test_elbow_integrator.py``).
+reproduce the paper's consistent torque drive (``fallenv.physics.paper.integrator.advance``; the
+same check through ``advance`` is in ``test_elbow_integrator.py``).
 """
 
 import math
@@ -13,7 +13,6 @@ import math
 import numpy as np
 import pytest
 
-from fallenv.physics import integrator as paper_ix
 from fallenv.physics.elbow import dynamics as dyn
 from fallenv.physics.elbow import integrator as ix
 from fallenv.physics.elbow.contact import ContactParameters
@@ -22,9 +21,10 @@ from fallenv.physics.elbow.model import ElbowModelParameters
 from fallenv.physics.elbow.muscles import JointRanges
 from fallenv.physics.elbow.segments import ChainParameters
 from fallenv.physics.elbow.state import Field as EF
-from fallenv.physics.parameters import GroundParameters
-from fallenv.physics.scenario import Scenario, initial_row, torque_drive_spec
-from fallenv.physics.state import Field as F
+from fallenv.physics.paper import integrator as paper_ix
+from fallenv.physics.paper.parameters import GroundParameters
+from fallenv.physics.paper.scenario import Scenario, initial_row, torque_drive_spec
+from fallenv.physics.paper.state import Field as F
 
 mujoco = pytest.importorskip("mujoco")
 

@@ -11,7 +11,7 @@ from fallenv.physics.elbow.segments import (
     Segment,
     de_leva_segments,
 )
-from fallenv.physics.parameters import BodyParameters
+from fallenv.physics.paper.parameters import BodyParameters
 
 
 def test_paper_preset_is_table_1_split_at_the_elbow():

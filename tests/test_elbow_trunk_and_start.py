@@ -22,8 +22,8 @@ from fallenv.physics.elbow.trunk import (
     TrunkPoints,
     is_failed_arrest,
 )
-from fallenv.physics.initial import initial_dphi1
-from fallenv.physics.parameters import BodyParameters
+from fallenv.physics.paper.initial import initial_dphi1
+from fallenv.physics.paper.parameters import BodyParameters
 
 P = ElbowModelParameters()
 

@@ -12,7 +12,7 @@ import pytest
 
 import fallenv
 from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.reference import reference
+from fallenv.physics.paper.reference import reference
 from fallenv.reproduce import figure_curves, load_config
 
 

@@ -16,7 +16,7 @@ from fallenv.envs import task as tk
 from fallenv.envs.info import NO_IMPACT_SPEED
 from fallenv.envs.sb3 import ForwardFallSB3VecEnv
 from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.reference import reference
+from fallenv.physics.paper.reference import reference
 
 STIFF = {"v0": 1.5, "ground_stiffness": 25000.0, "ground_damping": 2000.0}
 """The issue's example: a constant action 0.5 arrests this fall, with a peak of 38.7 BW."""

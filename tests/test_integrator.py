@@ -5,16 +5,17 @@ import math
 import numpy as np
 import pytest
 
-from fallenv.physics import integrator as ix
-from fallenv.physics.reference import reference
-from fallenv.physics.scenario import (
+from fallenv.core.rows import STATUS_NONFINITE, STATUS_OK
+from fallenv.physics.paper import integrator as ix
+from fallenv.physics.paper.reference import reference
+from fallenv.physics.paper.scenario import (
     Scenario,
     initial_row,
     prescribed_drive_spec,
     torque_drive_spec,
 )
-from fallenv.physics.state import STATUS_NONFINITE, STATUS_OK, physical_state
-from fallenv.physics.state import Field as F
+from fallenv.physics.paper.state import Field as F
+from fallenv.physics.paper.state import physical_state
 from fallenv.simulate import DEFAULT_DT, simulate_scenario
 
 
@@ -64,7 +65,7 @@ def test_touchdown_located_to_a_microsecond():
     row = _run(scenario, drive, DEFAULT_DT, 0.5)
     assert abs(row[F.TOUCHDOWN_TIME] - ref.touchdown_time) < 1e-6
     # The located instant is on the ground: the hand's height there is at round-off level.
-    from fallenv.physics.kinematics import hand_position
+    from fallenv.physics.paper.kinematics import hand_position
 
     m = scenario.model
     tr = simulate_scenario(scenario, t_max=0.5)
@@ -106,7 +107,7 @@ def test_batch_equals_rows():
 
 @pytest.mark.parametrize("torque", [-150.0, 150.0])
 def test_end_stops_hold_a_full_torque_without_blowing_up(torque):
-    from fallenv.physics.shoulder import RANGE_OF_MOTION_DEG
+    from fallenv.physics.paper.shoulder import RANGE_OF_MOTION_DEG
 
     scenario = Scenario(v0=1.0, dynamics="consistent")
     drive = torque_drive_spec()

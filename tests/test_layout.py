@@ -12,10 +12,10 @@ from pathlib import Path
 import pytest
 
 import fallenv
-from fallenv._jit import sources_digest
+from fallenv.core.jit import sources_digest
 from fallenv.envs.config import EnvConfig
 from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.parameters import PAPER
+from fallenv.physics.paper.parameters import PAPER
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH
 
 PACKAGE = Path(fallenv.__file__).resolve().parent
@@ -35,20 +35,33 @@ def _imports(path: Path) -> set[str]:
     return names
 
 
+MODELS = sorted(p.name for p in (PACKAGE / "physics").iterdir() if (p / "__init__.py").is_file())
+
+
 @pytest.mark.parametrize(
     "folder, forbidden",
     [
+        ("core", ("gymnasium", "fallenv.physics", "fallenv.envs", "fallenv.render")),
         ("physics", ("gymnasium", "fallenv.envs", "fallenv.render", "stable_baselines3")),
         ("envs", ("fallenv.reproduce", "fallenv.bench", "fallenv.simulate")),
+        *(
+            (f"physics/{model}", tuple(f"fallenv.physics.{m}" for m in MODELS if m != model))
+            for model in MODELS
+        ),
     ],
 )
 def test_layers_point_one_way(folder, forbidden):
+    """The core knows no model; models know no Gymnasium; no model imports another."""
     sources = sorted((PACKAGE / folder).rglob("*.py"))
     assert sources, folder
     for path in sources:
         for name in _imports(path):
             bad = [f for f in forbidden if name == f or name.startswith(f + ".")]
             assert not bad, f"{path.relative_to(ROOT)} imports {name}"
+
+
+def test_there_are_models_to_keep_apart():
+    assert {"paper", "elbow"} <= set(MODELS)
 
 
 def test_render_knows_no_gymnasium_or_environment():
@@ -61,7 +74,7 @@ def test_cache_key_sees_every_source_file_in_every_subfolder(tmp_path):
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     before = sources_digest(copy)
     assert before == sources_digest(PACKAGE)
-    for sub in ("physics/contact.py", "envs/task.py"):
+    for sub in ("physics/paper/contact.py", "core/rows.py", "envs/task.py"):
         path = copy / sub
         original = path.read_text(encoding="utf-8")
         path.write_text(original + "\n# an edit\n", encoding="utf-8")

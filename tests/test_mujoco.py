@@ -10,10 +10,10 @@ import math
 import numpy as np
 import pytest
 
-from fallenv.physics import integrator as ix
-from fallenv.physics.parameters import BodyParameters, GroundParameters
-from fallenv.physics.scenario import Scenario, initial_row, torque_drive_spec
-from fallenv.physics.state import Field as F
+from fallenv.physics.paper import integrator as ix
+from fallenv.physics.paper.parameters import BodyParameters, GroundParameters
+from fallenv.physics.paper.scenario import Scenario, initial_row, torque_drive_spec
+from fallenv.physics.paper.state import Field as F
 
 mujoco = pytest.importorskip("mujoco")
 

@@ -5,9 +5,9 @@ import math
 import pytest
 
 from fallenv import simulate
-from fallenv.physics.arm_profile import arm_angle_from_phi0, phi0_from_arm_angle
-from fallenv.physics.initial import initial_dphi1
-from fallenv.physics.parameters import BodyParameters, GroundParameters, model
+from fallenv.physics.paper.arm_profile import arm_angle_from_phi0, phi0_from_arm_angle
+from fallenv.physics.paper.initial import initial_dphi1
+from fallenv.physics.paper.parameters import BodyParameters, GroundParameters, model
 
 
 def test_initial_rotation_rate_as_printed():

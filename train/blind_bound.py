@@ -41,12 +41,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a scri
 import numpy as np  # noqa: E402
 
 from agents.optimal import CEMConfig, _as_played, optimise, step_times  # noqa: E402
+from fallenv.core.rows import flag
 from fallenv.envs.batch import FallBatch  # noqa: E402
 from fallenv.envs.config import EnvConfig  # noqa: E402
 from fallenv.envs.task import OBS_NAMES, Out, TaskField  # noqa: E402
-from fallenv.physics.parameters import GroundParameters  # noqa: E402
-from fallenv.physics.scenario import Scenario  # noqa: E402
-from fallenv.physics.state import flag  # noqa: E402
+from fallenv.physics.paper.parameters import GroundParameters  # noqa: E402
+from fallenv.physics.paper.scenario import Scenario  # noqa: E402
 from train.evaluate import GROUNDS, _ground  # noqa: E402
 
 ENV_KWARGS = {"mode": "action", "impact_penalty_per_speed": 4.0, "max_torque": 150.0}

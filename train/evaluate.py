@@ -67,7 +67,7 @@ from scipy import stats  # noqa: E402
 import agents  # noqa: E402
 from agents.ppo import model_files  # noqa: E402
 from fallenv.envs.single import ForwardFallEnv  # noqa: E402
-from fallenv.physics.parameters import DYNAMICS  # noqa: E402
+from fallenv.physics.paper.parameters import DYNAMICS  # noqa: E402
 from train.config import DEFAULT_CONFIG, ConfigError, load, read_run_config  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -24,7 +24,7 @@ import yaml  # noqa: E402
 
 from agents.exponential import TUNED_FILE, ExponentialPolicy  # noqa: E402
 from fallenv.envs.single import ForwardFallEnv  # noqa: E402
-from fallenv.physics.arm_profile import phi0_from_arm_angle  # noqa: E402
+from fallenv.physics.paper.arm_profile import phi0_from_arm_angle  # noqa: E402
 from train.config import DEFAULT_CONFIG, load  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent

@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
+from fallenv.core.rows import STATUS_OK
 from fallenv.envs import task as tk
 from fallenv.envs.config import EnvConfig
 from fallenv.envs.contracts import (
@@ -25,8 +26,8 @@ from fallenv.envs.contracts import (
 )
 from fallenv.envs.info import info, infos
 from fallenv.envs.spaces import action_space, observation_space
-from fallenv.physics.scenario import Scenario
-from fallenv.physics.state import STATUS_OK, Field
+from fallenv.physics.paper.scenario import Scenario
+from fallenv.physics.paper.state import Field
 
 if TYPE_CHECKING:
     from fallenv.render import Frame, Renderer

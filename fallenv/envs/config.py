@@ -11,11 +11,12 @@ from typing import Any
 
 import numpy as np
 
+from fallenv.core.checks import check_choice, check_positive, check_range
 from fallenv.envs import task as tk
-from fallenv.physics.arm_profile import phi0_from_arm_angle
-from fallenv.physics.integrator import Drive
-from fallenv.physics.parameters import DYNAMICS, PAPER, Body, BodyParameters, GroundParameters
-from fallenv.physics.scenario import (
+from fallenv.physics.paper.arm_profile import phi0_from_arm_angle
+from fallenv.physics.paper.integrator import Drive
+from fallenv.physics.paper.parameters import DYNAMICS, PAPER, Body, BodyParameters, GroundParameters
+from fallenv.physics.paper.scenario import (
     MAX_DT,
     SCENARIO_LIMITS,
     Scenario,
@@ -23,8 +24,7 @@ from fallenv.physics.scenario import (
     prescribed_drive_spec,
     torque_drive_spec,
 )
-from fallenv.physics.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
-from fallenv.validation import check_choice, check_positive, check_range
+from fallenv.physics.paper.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
 
 MODES = ("baseline", "action")
 _BODY = BodyParameters()  # Table 1; the environment does not vary the body

@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 from gymnasium.error import ResetNeeded
 
-from fallenv.physics.scenario import Scenario
+from fallenv.physics.paper.scenario import Scenario
 
 KERNEL_ERRORS = (ZeroDivisionError, OverflowError, FloatingPointError)
 """What plain Python raises where compiled kernels give inf or NaN (NUMBA_DISABLE_JIT=1)."""

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
+from fallenv.core.rows import flag
 from fallenv.envs.task import Out, TaskField
-from fallenv.physics.state import flag
 
 _flag_scalar = getattr(flag, "py_func", flag)  # the same function, without numba's dispatch cost
 

@@ -15,9 +15,9 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+from fallenv.core.rows import flag
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.config import frames_per_second
-from fallenv.physics.state import flag
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, Renderer, check_frame_size
 
 

@@ -12,9 +12,9 @@ from fallenv.envs.config import EnvConfig, Range
 from fallenv.envs.contracts import action_value
 from fallenv.envs.info import info
 from fallenv.envs.spaces import action_space, observation_space
-from fallenv.physics.parameters import PAPER
-from fallenv.physics.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
-from fallenv.physics.state import PhysicalState, is_finite_state, physical_state
+from fallenv.physics.paper.parameters import PAPER
+from fallenv.physics.paper.shoulder import MAX_TORQUE, RANGE_OF_MOTION_DEG
+from fallenv.physics.paper.state import PhysicalState, is_finite_state, physical_state
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, Frame, Renderer
 
 _D = EnvConfig()  # the defaults of every argument, defined once in EnvConfig
@@ -141,7 +141,7 @@ class ForwardFallEnv(FallEnv):
     for that check (vector infos: a plain NaN in a float64 array).
 
     ## State
-    ``env.state`` is a read-only ``fallenv.physics.state.PhysicalState`` of the current step
+    ``env.state`` is a read-only ``fallenv.physics.paper.state.PhysicalState`` of the current step
     (time, angles and rates, accelerations, ground force, torques, contact mode, anchor x0):
     what a model-based controller may read besides its observation.
 

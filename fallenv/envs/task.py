@@ -1,6 +1,6 @@
 """The fall-arrest task on top of the physics: observation, reward and termination kernels.
 
-No Gymnasium here. A task row is the physics row (``fallenv.physics.state``) followed by
+No Gymnasium here. A task row is the physics row (``fallenv.physics.paper.state``) followed by
 ``TASK_FIELDS``. As in dm_control's ``Task`` and Gymnasium's functional environments, the task is
 asked separately for the observation, the reward and the termination; ``task_step`` composes
 them around one ``advance`` of the physics. The single and the batched environments both call
@@ -13,11 +13,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import kernel, parallel_kernel, prange
-from fallenv.physics.integrator import Drive, advance
-from fallenv.physics.kinematics import hand_position, hand_velocity
-from fallenv.physics.parameters import Body
-from fallenv.physics.state import PHYSICS_FIELDS, as_flag, flag, in_contact, layout
+from fallenv.core.jit import kernel, parallel_kernel, prange
+from fallenv.core.rows import as_flag, flag, layout
+from fallenv.physics.paper.integrator import Drive, advance
+from fallenv.physics.paper.kinematics import hand_position, hand_velocity
+from fallenv.physics.paper.parameters import Body
+from fallenv.physics.paper.state import PHYSICS_FIELDS, in_contact
 
 TASK_FIELDS: tuple[tuple[str, str], ...] = (
     ("arrest_timer", "s, how long the body has been at rest on its hands"),

@@ -8,9 +8,9 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from fallenv.core.rows import flag
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.config import frames_per_second as _fps
-from fallenv.physics.state import flag
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, check_frame_size
 
 

@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING, Any
 import gymnasium as gym
 import numpy as np
 
+from fallenv.core.rows import STATUS_OK
 from fallenv.envs.batch import RowBatch
 from fallenv.envs.elbow import task as tk
 from fallenv.envs.elbow.config import ElbowEnvConfig, Episode
 from fallenv.envs.elbow.info import info, infos
 from fallenv.envs.elbow.spaces import action_space, observation_space
-from fallenv.physics.state import STATUS_OK
 
 if TYPE_CHECKING:
     from fallenv.render import Frame, Renderer

@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 
+from fallenv.core.checks import check_bool, check_choice, check_range
+from fallenv.core.table1 import UPRIGHT_PHI1 as INITIAL_PHI1
 from fallenv.envs.config import (
     Range,
     TimeSteps,
@@ -30,9 +32,7 @@ from fallenv.physics.elbow.segments import ChainParameters
 from fallenv.physics.elbow.state import HISTORY, new_row
 from fallenv.physics.elbow.state import ROW_SIZE as PHYSICS_ROW_SIZE
 from fallenv.physics.elbow.trunk import TORSO_IMPACT_SPEED_LIMIT
-from fallenv.physics.initial import INITIAL_PHI1
-from fallenv.physics.parameters import PAPER
-from fallenv.validation import check_bool, check_choice, check_range
+from fallenv.physics.paper.parameters import PAPER
 
 BODIES = ("de_leva", "paper")
 """``de_leva``: de Leva (1996) segments scaled to body_height and body_mass, of the sex of the

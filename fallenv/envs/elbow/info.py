@@ -11,11 +11,11 @@ from typing import Any
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.jit import kernel
+from fallenv.core.rows import flag
 from fallenv.envs.elbow.task import Out, TaskField
 from fallenv.envs.info import NO_IMPACT_SPEED
 from fallenv.physics.elbow.integrator import EV_CHEST, EV_HAND, EV_HEAD
-from fallenv.physics.state import flag
 
 _flag_scalar = getattr(flag, "py_func", flag)
 

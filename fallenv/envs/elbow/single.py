@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from fallenv.core.rows import STATUS_OK
 from fallenv.envs.base import FallEnv
 from fallenv.envs.config import Range
 from fallenv.envs.contracts import action_vector
@@ -14,7 +15,6 @@ from fallenv.envs.elbow.batch import describe
 from fallenv.envs.elbow.config import ElbowEnvConfig, Episode
 from fallenv.envs.elbow.info import info
 from fallenv.envs.elbow.spaces import action_space, observation_space
-from fallenv.physics.state import STATUS_OK
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, Frame
 
 _D = ElbowEnvConfig()

@@ -17,7 +17,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import kernel, parallel_kernel, prange
+from fallenv.core.jit import kernel, parallel_kernel, prange
+from fallenv.core.rows import as_flag, flag, layout
 from fallenv.physics.elbow.integrator import EV_CHEST, EV_HAND, EV_HEAD, _advance, is_on
 from fallenv.physics.elbow.kinematics import (
     absolute_rates,
@@ -28,7 +29,6 @@ from fallenv.physics.elbow.kinematics import (
 )
 from fallenv.physics.elbow.model import unpack
 from fallenv.physics.elbow.state import ELBOW_FIELDS, HISTORY_FIELDS
-from fallenv.physics.state import as_flag, flag, layout
 
 TASK_FIELDS: tuple[tuple[str, str], ...] = (
     ("arrest_timer", "s, how long the body has been at rest on its hands or trunk"),

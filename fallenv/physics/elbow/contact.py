@@ -18,7 +18,7 @@ Friction, Hollars' regularised Coulomb law as used by Simbody and OpenSim's
 smooth through v = 0 (linear there, like a very stiff damper), at most mu_s F_n + mu_v |v| F_n,
 and mu_d F_n for fast sliding.
 
-The paper's linear law stays available (``CONTACT_LAWS``): ``fallenv.physics.contact.ground_force``
+The paper's linear law stays available (``CONTACT_LAWS``): ``fallenv.core.contact.ground_force``
 with an anchor x0 set at each touchdown, adhesive or not, exactly as in ``ForwardFall-v0``'s
 torque drive.
 """
@@ -30,12 +30,12 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import kernel
-from fallenv.physics.parameters import PAPER, BodyParameters
-from fallenv.validation import check_non_negative, check_positive, check_range
+from fallenv.core.checks import check_non_negative, check_positive, check_range
+from fallenv.core.jit import kernel
+from fallenv.core.table1 import GROUND_STIFFNESS, BodyParameters
 
 CONTACT_LAWS = ("hunt_crossley", "paper")
-"""``hunt_crossley``: this module; ``paper``: (22)-(24) as in ``fallenv.physics.contact``."""
+"""``hunt_crossley``: this module; ``paper``: (22)-(24) as in ``fallenv.core.contact``."""
 
 KAWALILAK_DAMPING = 532.0
 """N s/m, effective damping of a fall onto the outstretched hands, F_peak = b v_impact, sexes
@@ -67,7 +67,7 @@ class ContactParameters:
     The defaults are ``HAND_ON_FLOOR``.
     """
 
-    k: float = PAPER.ground_stiffness
+    k: float = GROUND_STIFFNESS
     """N/m^n, stiffness."""
     n: float = 1.0
     """exponent of the depth (1: linear spring; 3/2: Hertz)."""

@@ -36,7 +36,7 @@ if TYPE_CHECKING:
     from fallenv.physics.elbow.kinematics import Trig
     from fallenv.physics.elbow.segments import Chain
 
-from fallenv._jit import inline_kernel, kernel
+from fallenv.core.jit import inline_kernel, kernel
 from fallenv.physics.elbow.kinematics import absolute_rates, trig
 
 MassMatrix = tuple[float, float, float, float, float, float]

@@ -19,13 +19,12 @@ import math
 
 import numpy as np
 
+from fallenv.core.checks import check_choice, check_non_negative, check_range
+from fallenv.core.table1 import UPRIGHT_PHI1, BodyParameters
 from fallenv.physics.elbow.dynamics import moment_of_inertia_about_feet
 from fallenv.physics.elbow.integrator import refresh_loads, sync_modes
 from fallenv.physics.elbow.model import ElbowModelParameters
 from fallenv.physics.elbow.state import new_row
-from fallenv.physics.initial import INITIAL_PHI1
-from fallenv.physics.parameters import BodyParameters
-from fallenv.validation import check_choice, check_non_negative, check_range
 
 INERTIAS = ("actual", "paper")
 """``actual``: the model's moment of inertia about the feet in (26); ``paper``: Table 1's I."""
@@ -42,7 +41,7 @@ def stumble_rate(p: ElbowModelParameters, v0: float, inertia: str = "actual") ->
     """rad/s, phi1'(0) of (26) for a walking speed v0 (m/s).
 
     ``actual``: -M v0 r / I_feet with the model's I_feet and r; ``paper``: as printed, with
-    Table 1's I = 10.3 kg m^2 and r = 1.03 m (``fallenv.physics.initial.initial_dphi1``).
+    Table 1's I = 10.3 kg m^2 and r = 1.03 m (the paper's (26) as printed).
     """
     v0 = check_non_negative("v0", v0)
     check_choice("inertia", inertia, INERTIAS)
@@ -57,7 +56,7 @@ def stumble_rate(p: ElbowModelParameters, v0: float, inertia: str = "actual") ->
 def initial_row(
     p: ElbowModelParameters,
     *,
-    phi1: float = INITIAL_PHI1,
+    phi1: float = UPRIGHT_PHI1,
     dphi1: float = 0.0,
     phi2: float = 0.0,
     dphi2: float = 0.0,
@@ -87,7 +86,7 @@ def release_from_lean(p: ElbowModelParameters, lean_deg: float, **kwargs: float)
     """Leaning forward by ``lean_deg`` (deg) from upright, at rest; other initial values by
     keyword (``initial_row``)."""
     lean = math.radians(check_range("lean_deg", lean_deg, 0.0, 89.0))
-    return initial_row(p, phi1=INITIAL_PHI1 - lean, **kwargs)
+    return initial_row(p, phi1=UPRIGHT_PHI1 - lean, **kwargs)
 
 
 def stumble(

@@ -6,7 +6,7 @@ the hand, the chest and the head are in contact, on which branch each contact's 
 generator shortens at its maximal velocity or faster (no torque). Each mode has a
 gap function (``gaps``) that is negative exactly when the mode should be on. At the end of a step
 a gap that changed sign is located by re-integrating the step to its root (Illinois regula falsi
-on the gap, as ``fallenv.physics.integrator`` does for the hand, to 1e-13 s); the mode switches
+on the gap, ``fallenv.core.events``, to 1e-13 s); the mode switches
 there and the step is finished. The earliest root of several wins.
 
 Stability guard: before each step, ``step_rate`` bounds the fastest rate of the stiff parts of
@@ -29,9 +29,13 @@ from __future__ import annotations
 
 import numpy as np
 
-from fallenv._jit import inline_kernel as _inline
-from fallenv._jit import kernel, parallel_kernel, prange
-from fallenv.physics.contact import ground_force
+from fallenv.core.contact import ground_force
+from fallenv.core.events import illinois_guess, illinois_update
+from fallenv.core.jit import inline_kernel as _inline
+from fallenv.core.jit import kernel, parallel_kernel, prange
+from fallenv.core.peaks import note_contact_sample, start_contact_samples
+from fallenv.core.rk4 import even_pieces, rk4_increment
+from fallenv.core.rows import STATUS_NONFINITE
 from fallenv.physics.elbow.contact import friction_branch, normal_force, rate_bound
 from fallenv.physics.elbow.dynamics import (
     accelerations_trig,
@@ -49,8 +53,6 @@ from fallenv.physics.elbow.kinematics import (
 from fallenv.physics.elbow.model import ElbowModel, unpack
 from fallenv.physics.elbow.muscles import activation_rate, joint_torques_branch
 from fallenv.physics.elbow.state import HISTORY, N_STATE, Field
-from fallenv.physics.peaks import note_contact_sample, start_contact_samples
-from fallenv.physics.state import STATUS_NONFINITE
 
 EV_HAND, EV_CHEST, EV_HEAD = 0, 1, 2
 EV_HAND_STICK, EV_CHEST_STICK, EV_HEAD_STICK = 3, 4, 5
@@ -81,7 +83,7 @@ def _stop(phi, rate, low, high, k, d, low_on, high_on):
     """N m, an end stop's torque while its mode is on: Hunt-Crossley form, the depth times
     (k + d x rate into the stop), never pulling (clipped at zero).
 
-    Unlike ``fallenv.physics.shoulder.stop_torque``, whose damping acts only while the joint
+    Unlike the paper's torque drive's end stop, whose damping acts only while the joint
     moves further in (a kink at every turnaround inside the stop), this is smooth through the
     turnaround; the clip only acts when the joint leaves faster than k / d. The depth is
     continued past zero inside a step whose mode is on (the entry is a located event).
@@ -207,7 +209,7 @@ def rk4_step(
     _rates_into(m, tmp, u, modes, x0, k4)
     w = h / 6.0
     for j in range(N_STATE):
-        out[j] = y[j] + w * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j])
+        out[j] = y[j] + rk4_increment(w, k1[j], k2[j], k3[j], k4[j])
 
 
 @kernel
@@ -279,22 +281,13 @@ def _locate(m, y, h, u, modes, x0, i, g_lo, g_hi, work, out):
     for _ in range(200):
         if hi - lo < _LOCATE_TOL:
             break
-        tau = hi - g_hi * (hi - lo) / (g_hi - g_lo)
-        if not (lo < tau < hi):
-            tau = 0.5 * (lo + hi)
+        tau = illinois_guess(lo, hi, g_lo, g_hi)
         rk4_step(m, y, tau, u, modes, x0, work, out)
         n += 1
         g = gaps(m, out, modes)[i]
-        if (g < 0.0) != on:
-            hi, g_hi = tau, g
-            if side == -1:
-                g_lo *= 0.5
-            side = -1
-        else:
-            lo, g_lo = tau, g
-            if side == 1:
-                g_hi *= 0.5
-            side = 1
+        lo, hi, g_lo, g_hi, side = illinois_update(
+            lo, hi, g_lo, g_hi, side, tau, g, (g < 0.0) != on
+        )
     return hi, n
 
 
@@ -460,8 +453,7 @@ def _piece(m, y, g, modes, x0, remaining):
     muscles = y[6] * r[0] + y[7] * r[1] + y[8] * r[2] + y[9] * r[3]
     if remaining * muscles < m.rate_limit and _far_from_stiff(m, g, modes, remaining):
         return remaining  # only the muscles are stiff, and they are within reach of one step
-    n = np.ceil(remaining * step_rate(m, y, modes, x0, remaining) / m.rate_limit)
-    return remaining / max(n, 1.0)
+    return even_pieces(remaining, step_rate(m, y, modes, x0, remaining), m.rate_limit)
 
 
 @kernel

@@ -29,7 +29,7 @@ if TYPE_CHECKING:
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.jit import kernel
 
 Trig = tuple[float, float, float, float, float, float]
 

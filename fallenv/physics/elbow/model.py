@@ -8,7 +8,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.checks import check_choice, check_range
+from fallenv.core.contact import Ground, GroundParameters
+from fallenv.core.jit import kernel
+from fallenv.core.rows import flat_layout, flatten
 from fallenv.physics.elbow.contact import (
     CONTACT_LAWS,
     HAND_ON_FLOOR,
@@ -26,8 +29,6 @@ from fallenv.physics.elbow.muscles import (
 )
 from fallenv.physics.elbow.segments import Chain, ChainParameters
 from fallenv.physics.elbow.trunk import Points, TrunkPoints
-from fallenv.physics.parameters import Ground, GroundParameters
-from fallenv.validation import check_choice, check_range
 
 ELBOW_MODES = ("free", "locked")
 """``free``: three degrees of freedom; ``locked``: phi3 = 0 exactly (the 2-DOF reduction)."""
@@ -101,7 +102,7 @@ class ElbowModelParameters:
         The compiled entry points take this array: handing numba a nested record costs tens of
         microseconds per call to type it, an array well under one.
         """
-        return np.array(_flatten(self.record()), dtype=np.float64)
+        return np.array(flatten(self.record()), dtype=np.float64)
 
     def record(self) -> ElbowModel:
         """The kernels' ``ElbowModel``."""
@@ -160,54 +161,64 @@ def muscle_rates(chain: Chain, muscles: Muscles, locked: bool) -> tuple[float, f
     )
 
 
-def _flatten(record: tuple) -> list[float]:
-    """The floats of a nested record in field order (booleans as 0.0 / 1.0)."""
-    values: list[float] = []
-    for value in record:
-        if isinstance(value, tuple):
-            values.extend(_flatten(value))
-        else:
-            values.append(float(value))
-    return values
+P = flat_layout("ElbowParameter", ElbowModel, {"muscle_rates": 4})
+"""Index of every value of ``ElbowModelParameters.vector()``: ``v[P.HAND_K]`` is ``hand.k``."""
+_C = flat_layout("ChainField", Chain)
+_G = flat_layout("GeneratorField", Generator)
+_S = flat_layout("SurfaceField", Surface)
+
+VECTOR_SIZE = len(P)
+"""Length of ``ElbowModelParameters.vector()``."""
 
 
 @kernel
 def _chain(v: np.ndarray, i: int) -> Chain:
-    return Chain(v[i], v[i + 1], v[i + 2], v[i + 3], v[i + 4], v[i + 5], v[i + 6], v[i + 7],
-                 v[i + 8], v[i + 9], v[i + 10], v[i + 11], v[i + 12], v[i + 13], v[i + 14],
-                 v[i + 15])  # fmt: skip
+    return Chain(v[i + _C.M1], v[i + _C.A1], v[i + _C.L1], v[i + _C.I1], v[i + _C.M2],
+                 v[i + _C.A2], v[i + _C.L2], v[i + _C.I2], v[i + _C.M3], v[i + _C.A3],
+                 v[i + _C.L3], v[i + _C.I3], v[i + _C.C1], v[i + _C.C2], v[i + _C.C3],
+                 v[i + _C.G])  # fmt: skip
 
 
 @kernel
 def _generator(v: np.ndarray, i: int) -> Generator:
-    return Generator(v[i], v[i + 1], v[i + 2], v[i + 3], v[i + 4], v[i + 5], v[i + 6])
+    return Generator(v[i + _G.T0], v[i + _G.THETA_OPT], v[i + _G.WIDTH], v[i + _G.OMEGA_MAX],
+                     v[i + _G.KAPPA], v[i + _G.ECC], v[i + _G.KAPPA_E])  # fmt: skip
 
 
 @kernel
 def _surface(v: np.ndarray, i: int) -> Surface:
-    return Surface(v[i], v[i + 1], v[i + 2], v[i + 3], v[i + 4], v[i + 5], v[i + 6])
+    return Surface(v[i + _S.K], v[i + _S.N], v[i + _S.C], v[i + _S.MU_S], v[i + _S.MU_D],
+                   v[i + _S.MU_V], v[i + _S.V_T])  # fmt: skip
 
 
 @kernel
 def unpack(v: np.ndarray) -> ElbowModel:
-    """The ``ElbowModel`` of a ``vector`` (inside compiled code: a few nanoseconds)."""
-    muscles = Muscles(_generator(v, 16), _generator(v, 23), _generator(v, 30),
-                      _generator(v, 37), v[44], v[45])  # fmt: skip
-    stops = Stops(v[46], v[47], v[48], v[49], v[50], v[51], v[52], v[53])
-    points = Points(v[68], v[69], v[70], v[71])
-    ground = Ground(v[72], v[73], v[74], v[75], v[76] > 0.5)
-    return ElbowModel(_chain(v, 0), muscles, stops, _surface(v, 54), _surface(v, 61), points,
-                      ground, v[77] > 0.5, v[78] > 0.5, v[79], v[80],
-                      (v[81], v[82], v[83], v[84]))  # fmt: skip
+    """The ``ElbowModel`` of a ``vector`` (inside compiled code: a few nanoseconds), read by
+    name (``P``)."""
+    muscles = Muscles(_generator(v, P.MUSCLES_SHOULDER_FLEXION_T0),
+                      _generator(v, P.MUSCLES_SHOULDER_EXTENSION_T0),
+                      _generator(v, P.MUSCLES_ELBOW_FLEXION_T0),
+                      _generator(v, P.MUSCLES_ELBOW_EXTENSION_T0),
+                      v[P.MUSCLES_TAU_ACT], v[P.MUSCLES_TAU_DEACT])  # fmt: skip
+    stops = Stops(v[P.STOPS_SHOULDER_LOW], v[P.STOPS_SHOULDER_HIGH],
+                  v[P.STOPS_SHOULDER_STIFFNESS], v[P.STOPS_SHOULDER_DAMPING],
+                  v[P.STOPS_ELBOW_LOW], v[P.STOPS_ELBOW_HIGH], v[P.STOPS_ELBOW_STIFFNESS],
+                  v[P.STOPS_ELBOW_DAMPING])  # fmt: skip
+    points = Points(v[P.POINTS_CHEST_D], v[P.POINTS_CHEST_E], v[P.POINTS_HEAD_D],
+                    v[P.POINTS_HEAD_E])  # fmt: skip
+    ground = Ground(v[P.GROUND_KX], v[P.GROUND_KY], v[P.GROUND_BX], v[P.GROUND_BY],
+                    v[P.GROUND_ADHESIVE] > 0.5)  # fmt: skip
+    return ElbowModel(_chain(v, P.CHAIN_M1), muscles, stops, _surface(v, P.HAND_K),
+                      _surface(v, P.TRUNK_K), points, ground, v[P.PAPER_CONTACT] > 0.5,
+                      v[P.LOCKED] > 0.5, v[P.RATE_LIMIT], v[P.DELAY],
+                      (v[P.MUSCLE_RATES_0], v[P.MUSCLE_RATES_1], v[P.MUSCLE_RATES_2],
+                       v[P.MUSCLE_RATES_3]))  # fmt: skip
 
 
-VECTOR_SIZE = 85
-"""Length of ``ElbowModelParameters.vector()``."""
-
-HAND_SURFACE = slice(54, 61)
-"""Where ``vector()`` keeps the hand's ``Surface`` (k, n, c, mu_s, mu_d, mu_v, v_t)."""
-PAPER_GROUND = slice(72, 77)
-"""Where ``vector()`` keeps the paper's ``Ground`` (kx, ky, bx, by, adhesive)."""
+def body_weight(vector: np.ndarray) -> float:
+    """N, (m1 + m2 + m3) g of a model ``vector``'s chain."""
+    v = vector
+    return (v[P.CHAIN_M1] + v[P.CHAIN_M2] + v[P.CHAIN_M3]) * v[P.CHAIN_G]
 
 
 def with_ground(vector: np.ndarray, stiffness: float, damping: float) -> np.ndarray:
@@ -227,9 +238,6 @@ def with_ground(vector: np.ndarray, stiffness: float, damping: float) -> np.ndar
     if not (0.0 <= k <= 1e6 and 0.0 <= b <= 1e5):  # the messages only when needed: resets call this
         check_range("stiffness", stiffness, 0.0, 1e6)
         check_range("damping", damping, 0.0, 1e5)
-    weight = (v[0] + v[4] + v[8]) * v[15]  # (m1 + m2 + m3) g of the Chain record
-    hand = v[HAND_SURFACE]
-    hand[0], hand[2] = k, b / weight
-    ground = v[PAPER_GROUND]
-    ground[0], ground[1], ground[2], ground[3] = k, k, b, b
+    v[P.HAND_K], v[P.HAND_C] = k, b / body_weight(v)
+    v[P.GROUND_KX], v[P.GROUND_KY], v[P.GROUND_BX], v[P.GROUND_BY] = k, k, b, b
     return v

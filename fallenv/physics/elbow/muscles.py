@@ -41,9 +41,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import inline_kernel, kernel
-from fallenv.physics.shoulder import RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
-from fallenv.validation import check_choice, check_non_negative, check_positive, check_range
+from fallenv.core.checks import check_choice, check_non_negative, check_positive, check_range
+from fallenv.core.jit import inline_kernel, kernel
+from fallenv.core.physiology import RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
 
 GENERATORS = ("shoulder_flexion", "shoulder_extension", "elbow_flexion", "elbow_extension")
 """The four torque generators, in the order of activations and excitations everywhere."""
@@ -335,9 +335,9 @@ class Stops(NamedTuple):
 
 @dataclass(frozen=True)
 class JointRanges:
-    """Passive ranges of shoulder and elbow with soft end stops (Hunt-Crossley form, as
-    ``fallenv.physics.shoulder.stop_torque`` but smooth through a turnaround: see
-    ``integrator._stop``)."""
+    """Passive ranges of shoulder and elbow with soft end stops (Hunt-Crossley form, as the
+    paper's torque drive's (``fallenv.physics.paper.shoulder``) but smooth through a turnaround:
+    see ``integrator._stop``)."""
 
     shoulder_deg: tuple[float, float] = RANGE_OF_MOTION_DEG
     """deg, the shoulder's range, as in ForwardFall-v0 (50 deg extension, 165 deg flexion)."""

@@ -38,14 +38,14 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from fallenv.physics.parameters import BodyParameters
-from fallenv.validation import check_choice, check_non_negative, check_positive, check_range
+from fallenv.core.checks import check_choice, check_non_negative, check_positive, check_range
+from fallenv.core.table1 import BodyParameters
 
 SEXES = ("male", "female")
 
 # de Leva (1996) Table 4 (BMClab/BMC tables): (mass fraction, CoM from the proximal end as a
 # fraction of length, transverse radius of gyration as a fraction of length).
-_DE_LEVA_TABLE4 = {
+DE_LEVA_TABLE4 = {
     "male": {
         "head": (0.0694, 0.5002, 0.315),  # Head 2, VERT-CERV, CoM from VERT
         "trunk": (0.4346, 0.5138, 0.306),  # Trunk 2, CERV-MIDH, CoM from CERV
@@ -69,7 +69,7 @@ _DE_LEVA_TABLE4 = {
 }
 
 # de Leva (1996) Table 1 (biobuddy's ``from_height``): mean segment lengths (m) and stature (m).
-_DE_LEVA_LENGTHS = {
+DE_LEVA_LENGTHS = {
     "male": {
         "stature": 1.741,
         "head": 0.2429,
@@ -127,18 +127,19 @@ class Segment:
         return Segment(m=m, l=self.l + distal.l, a=a, I=inertia)
 
 
-def _scaled(sex: str, name: str, height: float, mass: float, both: bool) -> Segment:
-    """A de Leva segment scaled to stature and mass (``both``: the pair, e.g. both arms)."""
-    frac, com, radius = _DE_LEVA_TABLE4[sex][name]
-    length = _DE_LEVA_LENGTHS[sex][name] / _DE_LEVA_LENGTHS[sex]["stature"] * height
+def scaled_segment(sex: str, name: str, height: float, mass: float, both: bool) -> Segment:
+    """A de Leva segment (a name of ``DE_LEVA_TABLE4``) scaled to stature (m) and mass (kg);
+    ``both``: the pair, e.g. both arms."""
+    frac, com, radius = DE_LEVA_TABLE4[sex][name]
+    length = DE_LEVA_LENGTHS[sex][name] / DE_LEVA_LENGTHS[sex]["stature"] * height
     m = frac * mass * (2.0 if both else 1.0)
     return Segment(m=m, l=length, a=com * length, I=m * (radius * length) ** 2)
 
 
 def _forearm_and_hand(sex: str, height: float, mass: float) -> Segment:
     """Both forearms with the hands as one straight segment; l is the forearm's (A1)."""
-    fore = _scaled(sex, "forearm", height, mass, True)
-    joined = fore.joined(_scaled(sex, "hand", height, mass, True))
+    fore = scaled_segment(sex, "forearm", height, mass, True)
+    joined = fore.joined(scaled_segment(sex, "hand", height, mass, True))
     return Segment(m=joined.m, l=fore.l, a=joined.a, I=joined.I)
 
 
@@ -147,23 +148,23 @@ def de_leva_segments(sex: str, height: float, mass: float) -> tuple[Segment, Seg
     check_choice("sex", sex, SEXES)
     check_positive("height", height)
     check_positive("mass", mass)
-    upper = _scaled(sex, "upper_arm", height, mass, True)
+    upper = scaled_segment(sex, "upper_arm", height, mass, True)
     fore = _forearm_and_hand(sex, height, mass)
     # Body 1 from the top down (A2): head, trunk, thighs, shanks, then the feet below the ankle.
     parts = []  # (mass, height of the centre of mass, inertia about it)
     top = height
     for name, both in (("head", False), ("trunk", False), ("thigh", True), ("shank", True)):
-        s = _scaled(sex, name, height, mass, both)
+        s = scaled_segment(sex, name, height, mass, both)
         parts.append((s.m, top - s.a, s.I))
         top -= s.l
     if top <= 0.0:
         raise ValueError(f"height {height!r} leaves no room for the feet in de Leva's lengths")
-    foot = _scaled(sex, "foot", height, mass, True)
+    foot = scaled_segment(sex, "foot", height, mass, True)
     parts.append((foot.m, 0.5 * top, foot.I))
     m1 = sum(p[0] for p in parts)
     a1 = sum(p[0] * p[1] for p in parts) / m1
     i1 = sum(p[2] + p[0] * (p[1] - a1) ** 2 for p in parts)
-    l1 = height - _scaled(sex, "head", height, mass, False).l  # A3: shoulder at CERV
+    l1 = height - scaled_segment(sex, "head", height, mass, False).l  # A3: shoulder at CERV
     return Segment(m=m1, l=l1, a=a1, I=i1), upper, fore
 
 
@@ -183,8 +184,8 @@ def _paper_split(body: BodyParameters) -> dict[str, float]:
       both multiplied by one factor k solved so that the inertia about the combined centre of
       mass is Table 1's I2 = 0.232 kg m^2. k = 1.17.
     """
-    lengths = _DE_LEVA_LENGTHS["male"]
-    unit_upper = _scaled("male", "upper_arm", 1.0, 1.0, True)  # per unit mass and stature
+    lengths = DE_LEVA_LENGTHS["male"]
+    unit_upper = scaled_segment("male", "upper_arm", 1.0, 1.0, True)  # per unit mass and stature
     unit_fore = _forearm_and_hand("male", 1.0, 1.0)
     m_upper = body.m2 * unit_upper.m / (unit_upper.m + unit_fore.m)
     m_fore = body.m2 - m_upper
@@ -310,7 +311,7 @@ class ChainParameters:
         an unverified lead). Joint damping as Table 1 (elbow: an assumption, see ``c3``).
         """
         check_choice("sex", sex, SEXES)
-        lengths = _DE_LEVA_LENGTHS[sex]
+        lengths = DE_LEVA_LENGTHS[sex]
         height = lengths["stature"] if height is None else check_positive("height", height)
         mass = DE_LEVA_MASS[sex] if mass is None else check_positive("mass", mass)
         body1, upper, fore = de_leva_segments(sex, height, mass)

@@ -15,11 +15,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fallenv.core.checks import check_positive
 from fallenv.physics.elbow.initial import release_from_lean, stumble
 from fallenv.physics.elbow.integrator import advance
 from fallenv.physics.elbow.model import ElbowModelParameters
 from fallenv.physics.elbow.state import Field
-from fallenv.validation import check_positive
 
 ARREST = (0.5, 0.1, 0.2, 0.6, 0.0, 0.0)
 """Excitations of a simple arrest (shoulder flexors, extensors, elbow flexors, extensors)."""

@@ -1,4 +1,4 @@
-"""The elbow model's state row, named with ``fallenv.physics.state.layout``.
+"""The elbow model's state row, named with ``fallenv.core.rows.layout``.
 
 As in the paper's model, one float64 row holds a simulation's whole state: the integrated
 variables, the modes of the located events (contacts, end stops, friction regimes), the reports
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fallenv.physics.state import layout
+from fallenv.core.rows import layout
 
 N_STATE = 10
 """Integrated variables: phi1, phi1', phi2, phi2', phi3, phi3' and the four activations."""

@@ -55,11 +55,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from fallenv.core.checks import check_choice, check_range
 from fallenv.physics.elbow.kinematics import hand_position, hand_velocity
 from fallenv.physics.elbow.model import ElbowModelParameters
 from fallenv.physics.elbow.segments import Chain
 from fallenv.physics.elbow.state import Field
-from fallenv.validation import check_choice, check_range
 
 STRATEGIES = ("stiff_arm", "natural", "soft")
 """DeGoede & Ashton-Miller's (2002) three landings, stiffest first."""

@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
-from fallenv.validation import check_range
+from fallenv.core.checks import check_range
 
 TORSO_IMPACT_SPEED_LIMIT = 0.5
 """m/s, a torso impact faster than this is a failed arrest (DeGoede & Ashton-Miller 2003)."""

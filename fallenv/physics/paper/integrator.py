@@ -9,8 +9,8 @@ damping term makes F_y jump to its maximum, and the running peak of F_y is refin
 samples by the parabola through the last three samples, so a peak inside a step is not
 under-reported either.
 
-A simulation's state is one row of ``fallenv.physics.state``; the scenario's ground and choice of
-equations live in the row too, so one batch can mix scenarios.
+A simulation's state is one row of ``fallenv.physics.paper.state``; the scenario's ground and
+choice of equations live in the row too, so one batch can mix scenarios.
 """
 
 from __future__ import annotations
@@ -19,22 +19,18 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fallenv._jit import kernel, parallel_kernel, prange
-from fallenv.physics.arm_profile import exponential_profile
-from fallenv.physics.contact import ground_force
-from fallenv.physics.dynamics import acceleration_response, prescribed_drive, torque_drive
-from fallenv.physics.kinematics import hand_position, hand_velocity
-from fallenv.physics.parameters import Body, Ground, Model
-from fallenv.physics.peaks import note_contact_sample, start_contact_samples
-from fallenv.physics.shoulder import stop_torque
-from fallenv.physics.state import (
-    STATUS_NONFINITE,
-    Field,
-    as_flag,
-    flag,
-    in_contact,
-    is_finite_state,
-)
+from fallenv.core.events import illinois_guess, illinois_update
+from fallenv.core.jit import kernel, parallel_kernel, prange
+from fallenv.core.peaks import note_contact_sample, start_contact_samples
+from fallenv.core.rk4 import limited_step, rk4_increment
+from fallenv.core.rows import STATUS_NONFINITE, as_flag, flag
+from fallenv.physics.paper.arm_profile import exponential_profile
+from fallenv.physics.paper.contact import ground_force
+from fallenv.physics.paper.dynamics import acceleration_response, prescribed_drive, torque_drive
+from fallenv.physics.paper.kinematics import hand_position, hand_velocity
+from fallenv.physics.paper.parameters import Body, Ground, Model
+from fallenv.physics.paper.shoulder import stop_torque
+from fallenv.physics.paper.state import Field, in_contact, is_finite_state
 
 _LOCATE_TOL = 1e-10  # s, width of the final bracket around a touchdown or lift-off
 _MAX_SWITCHES = 64  # contact-mode changes located inside one substep; more: chattering
@@ -146,10 +142,10 @@ def rk4_step(
         torque, contact, x0,
     )  # fmt: skip
     w = h / 6.0
-    p1 = p1 + w * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
-    v1 = v1 + w * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-    p2 = p2 + w * (k1[2] + 2.0 * k2[2] + 2.0 * k3[2] + k4[2])
-    v2 = v2 + w * (k1[3] + 2.0 * k2[3] + 2.0 * k3[3] + k4[3])
+    p1 = p1 + rk4_increment(w, k1[0], k2[0], k3[0], k4[0])
+    v1 = v1 + rk4_increment(w, k1[1], k2[1], k3[1], k4[1])
+    p2 = p2 + rk4_increment(w, k1[2], k2[2], k3[2], k4[2])
+    v2 = v2 + rk4_increment(w, k1[3], k2[3], k3[3], k4[3])
     if d.prescribed:
         # The arm's angle is known exactly; do not let quadrature error creep into it.
         p2, v2, _ = exponential_profile(row[Field.PHI0], row[Field.LAM], t + h)
@@ -187,32 +183,25 @@ def _gap(m, d, row, t, s, x0, kind):
 
 @kernel
 def _locate(m, d, row, t, s, h, torque, contact, x0, y_lo, y_hi, kind=0):
-    """Time tau in (0, h] just past the sign change of ``_gap`` inside the step (Illinois).
+    """Time tau in (0, h] just past the sign change of ``_gap`` inside the step (Illinois,
+    ``fallenv.core.events``).
 
     Returns the far end of a bracket narrower than _LOCATE_TOL, so the state there is strictly on
     the new side of the ground and the switched mode is consistent with (24).
     """
     lo, hi = 0.0, h
     side = 0
-    start_negative = y_lo < 0.0
+    # Past the change: y < 0 disagrees with the contact mode (24), or the kink's gap has left
+    # the sign it had at the start of the step.
+    negative_before = contact if kind == 0 else y_lo < 0.0
     for _ in range(100):
         if hi - lo < _LOCATE_TOL:
             break
-        tau = hi - y_hi * (hi - lo) / (y_hi - y_lo)
-        if not (lo < tau < hi):
-            tau = 0.5 * (lo + hi)
+        tau = illinois_guess(lo, hi, y_lo, y_hi)
         y = _gap(m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, contact, x0), x0, kind)
-        crossed = _crossed(contact, y) if kind == 0 else (y < 0.0) != start_negative
-        if crossed:
-            hi, y_hi = tau, y
-            if side == -1:
-                y_lo *= 0.5
-            side = -1
-        else:
-            lo, y_lo = tau, y
-            if side == 1:
-                y_hi *= 0.5
-            side = 1
+        lo, hi, y_lo, y_hi, side = illinois_update(
+            lo, hi, y_lo, y_hi, side, tau, y, (y < 0.0) != negative_before
+        )
     return hi
 
 
@@ -285,10 +274,9 @@ def stable_step(
         inertia_inv = abs(a2t)
         rate = max(rate, inertia_inv * d.stop_damping * depth)
         h = min(h, _stop_step(d, inertia_inv, into))
-    if rate > 0.0:
-        h = min(h, DAMPING_LIMIT / rate)
+    h = limited_step(h, DAMPING_LIMIT, rate)
     if omega2 > 0.0:
-        h = min(h, STIFFNESS_LIMIT / np.sqrt(omega2))
+        h = limited_step(h, STIFFNESS_LIMIT, np.sqrt(omega2))
     return h
 
 

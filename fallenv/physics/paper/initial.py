@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import math
 
-from fallenv.physics.parameters import BodyParameters
-from fallenv.validation import check_non_negative
+from fallenv.core.checks import check_non_negative
+from fallenv.physics.paper.parameters import BodyParameters
 
 
 def initial_dphi1(v0: float, body: BodyParameters | None = None) -> float:

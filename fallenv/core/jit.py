@@ -19,7 +19,8 @@ from pathlib import Path
 
 import numba
 
-PACKAGE = Path(__file__).resolve().parent
+PACKAGE = Path(__file__).resolve().parent.parent
+"""The fallenv package folder, whose sources key the cache."""
 
 
 def sources_digest(package: Path = PACKAGE) -> str:

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
-from fallenv._jit import kernel
-from fallenv.physics.kinematics import feet_to_hand_distance
-from fallenv.physics.parameters import BodyParameters
-from fallenv.validation import check_range
+from fallenv.core.checks import check_range
+from fallenv.core.jit import kernel
+from fallenv.physics.paper.kinematics import feet_to_hand_distance
+from fallenv.physics.paper.parameters import BodyParameters
 
 
 @kernel

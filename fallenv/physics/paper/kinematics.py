@@ -4,7 +4,7 @@ Feet at the origin, x forward, y up. phi1 is body 1's angle from the +x axis (st
 phi2 is the shoulder angle from body 1 to body 2; alpha = pi - phi1 - phi2 (text under (4)).
 Every point of body 2 is the shoulder plus a distance ``r`` along the arm: its centre of mass
 (2) is r = a2, the hand (4) is r = l2. All functions are scalar kernels that also take numpy
-arrays; b is a ``fallenv.physics.parameters.Body``.
+arrays; b is a ``fallenv.physics.paper.parameters.Body``.
 """
 
 from __future__ import annotations
@@ -12,11 +12,11 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from fallenv.physics.parameters import Body
+    from fallenv.physics.paper.parameters import Body
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.jit import kernel
 
 
 @kernel

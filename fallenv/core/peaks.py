@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.jit import kernel
 
 
 @kernel

@@ -7,8 +7,8 @@ elimination, so the residual function stays the single statement of the equation
 
 ``m.consistent`` False: as printed. True: body 2's absolute angular acceleration phi1'' + phi2''
 in (15) and the reaction +c2 phi2' of the joint-2 damping on body 1 in (14). ``m`` is a
-``fallenv.physics.parameters.Model``; only its body and its choice of equations matter here (the
-hand force F = (fx, fy) comes in as an argument).
+``fallenv.physics.paper.parameters.Model``; only its body and its choice of equations matter here
+(the hand force F = (fx, fy) comes in as an argument).
 """
 
 from __future__ import annotations
@@ -16,12 +16,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from fallenv.physics.parameters import Model
+    from fallenv.physics.paper.parameters import Model
 
 import numpy as np
 
-from fallenv._jit import kernel
-from fallenv.physics.kinematics import (
+from fallenv.core.jit import kernel
+from fallenv.physics.paper.kinematics import (
     body2_point,
     body2_point_velocity,
     centre_of_mass_accelerations_trig,

@@ -15,10 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from fallenv.physics.integrator import Drive, evaluate
-from fallenv.physics.kinematics import hand_acceleration, hand_position, hand_velocity
-from fallenv.physics.scenario import Scenario, initial_row, prescribed_drive_spec
-from fallenv.physics.state import Field, PhysicalState, as_flag, in_contact, physical_state
+from fallenv.core.rows import as_flag
+from fallenv.physics.paper.integrator import Drive, evaluate
+from fallenv.physics.paper.kinematics import hand_acceleration, hand_position, hand_velocity
+from fallenv.physics.paper.scenario import Scenario, initial_row, prescribed_drive_spec
+from fallenv.physics.paper.state import Field, PhysicalState, in_contact, physical_state
 
 
 @dataclass(frozen=True)

@@ -3,20 +3,20 @@
 A simulation's whole state (time, angles, contact mode, scenario parameters, running peak, the
 last contact event) is one row, so a batch of environments is a 2-D array stepped row by row in
 compiled code, and the single and batched environments run exactly the same arithmetic. The
-layout is ``PHYSICS_FIELDS`` in order; the task layer appends its own fields after them
-(``fallenv.envs.task.TASK_FIELDS``) with ``layout``. Kernels index rows by name
-(``row[Field.PHI1]``: an ``IntEnum`` member, a compile-time constant for numba), and flags are
-read through ``flag`` and the named kernels below, never by comparing floats in place.
+layout is ``PHYSICS_FIELDS`` in order (``fallenv.core.rows.layout``); the task appends its own
+fields after them (``fallenv.envs.paper.task.TASK_FIELDS``). Kernels index rows by name
+(``row[Field.PHI1]``), and flags are read through ``flag`` and the named kernels below, never by
+comparing floats in place.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import IntEnum
 
 import numpy as np
 
-from fallenv._jit import kernel
+from fallenv.core.jit import kernel
+from fallenv.core.rows import STATUS_OK, flag, layout
 
 PHYSICS_FIELDS: tuple[tuple[str, str], ...] = (
     ("t", "s, time"),
@@ -62,18 +62,6 @@ PHYSICS_FIELDS: tuple[tuple[str, str], ...] = (
 _NAN_AT_START = ("touchdown_time", "liftoff_time", "peak_time", "event_t")
 _NAN_AT_START += ("sample_a_t", "sample_a_fy", "sample_b_t", "sample_b_fy")
 
-STATUS_OK = 0
-STATUS_NONFINITE = 1
-
-
-def layout(name: str, *groups: tuple[tuple[str, str], ...]) -> type[IntEnum]:
-    """An ``IntEnum`` of the upper-cased field names of ``groups``, numbered in order from 0."""
-    names = [field.upper() for group in groups for field, _ in group]
-    if len(set(names)) != len(names):
-        raise ValueError(f"{name}: duplicate field names in {names}")
-    return IntEnum(name, [(n, i) for i, n in enumerate(names)])
-
-
 Field = layout("Field", PHYSICS_FIELDS)
 """Index of every physics field: ``row[Field.PHI1]``."""
 
@@ -91,18 +79,6 @@ def new_row(size: int = ROW_SIZE, **values: float) -> np.ndarray:
     for name, value in values.items():
         row[_INDEX[name]] = value
     return row
-
-
-@kernel
-def flag(value: float | np.ndarray) -> bool | np.ndarray:
-    """A flag field as a boolean (flags are stored as 0.0 and 1.0; works on arrays too)."""
-    return value > 0.5
-
-
-@kernel
-def as_flag(value: bool) -> float:
-    """A boolean as the float a flag field stores."""
-    return 1.0 if value else 0.0
 
 
 @kernel

@@ -7,11 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fallenv.physics.arm_profile import arm_angle_from_phi0, resolve_phi0
-from fallenv.physics.contact import paper_anchor
-from fallenv.physics.initial import INITIAL_PHI1, initial_dphi1
-from fallenv.physics.integrator import Drive, refresh_loads
-from fallenv.physics.parameters import (
+from fallenv.core.checks import check_choice, check_non_negative, check_range
+from fallenv.physics.paper.arm_profile import arm_angle_from_phi0, resolve_phi0
+from fallenv.physics.paper.contact import paper_anchor
+from fallenv.physics.paper.initial import INITIAL_PHI1, initial_dphi1
+from fallenv.physics.paper.integrator import Drive, refresh_loads
+from fallenv.physics.paper.parameters import (
     DYNAMICS,
     PAPER,
     Body,
@@ -20,9 +21,8 @@ from fallenv.physics.parameters import (
     Model,
     model,
 )
-from fallenv.physics.shoulder import RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
-from fallenv.physics.state import new_row
-from fallenv.validation import check_choice, check_non_negative, check_range
+from fallenv.physics.paper.shoulder import RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
+from fallenv.physics.paper.state import new_row
 
 SCENARIO_LIMITS: dict[str, tuple[float, float, bool]] = {
     # name: (low, high, low_open); the same for fallenv.simulate and the environments.
@@ -54,7 +54,7 @@ def check_scenario_value(name: str, value: float) -> float:
 class Scenario:
     """A forward fall: initial speed, arm profile, ground and equations (SI units).
 
-    Defaults are the paper's figure scenario (``fallenv.physics.parameters.PAPER``).
+    Defaults are the paper's figure scenario (``fallenv.physics.paper.parameters.PAPER``).
     """
 
     v0: float = PAPER.v0
