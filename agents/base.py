@@ -6,7 +6,7 @@ from typing import Protocol
 
 import numpy as np
 
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 
 
 class Policy(Protocol):

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 from fallenv.physics.paper.arm_profile import exponential_profile, phi0_from_arm_angle
 from fallenv.physics.paper.dynamics import prescribed_drive
 from fallenv.physics.paper.shoulder import stop_torque

@@ -12,7 +12,7 @@ penalty and the torque cost), refits the Gaussian to the best ``elite_fraction``
 ``iterations``. The first mean is the torque history of the ``exponential`` policy on the scenario
 and of a few other exponential profiles, whichever scores best on the scenario (so the search
 starts at least as well as the paper's profile), and the best candidate so far is always kept.
-All candidates of all scenarios are stepped together in one ``fallenv.batch.FallBatch``.
+All candidates of all scenarios are stepped together in one ``fallenv.envs.batch.FallBatch``.
 """
 
 from __future__ import annotations
@@ -25,11 +25,10 @@ from pathlib import Path
 import numpy as np
 
 from fallenv.core.rows import flag
+from fallenv.envs import ForwardFallEnv
 from fallenv.envs.batch import FallBatch
-from fallenv.envs.config import EnvConfig
-from fallenv.envs.single import ForwardFallEnv
-from fallenv.envs.task import Out
-from fallenv.physics.paper.scenario import Scenario
+from fallenv.envs.paper import EnvConfig, ForwardFallScenario
+from fallenv.envs.paper.task import Out
 
 
 @dataclass(frozen=True)
@@ -90,14 +89,16 @@ def _actions_at(knots: np.ndarray, knot_times: np.ndarray, t: float) -> np.ndarr
 
 
 def episode_returns(
-    config: EnvConfig, scenarios: Sequence[Scenario], knots: np.ndarray, knot_times: np.ndarray
+    config: EnvConfig,
+    scenarios: Sequence[ForwardFallScenario],
+    knots: np.ndarray,
+    knot_times: np.ndarray,
 ) -> np.ndarray:
     """Returns of candidate histories: ``knots[s, j]`` is candidate j of scenario s."""
     n_s, n_c, _ = knots.shape
     batch = FallBatch(config, n_s * n_c)
     for s, scenario in enumerate(scenarios):
-        values = config.values_of(scenario)
-        batch.start(range(s * n_c, (s + 1) * n_c), values)
+        batch.start(range(s * n_c, (s + 1) * n_c), scenario)
     flat = knots.reshape(n_s * n_c, -1)
     total = np.zeros(n_s * n_c)
     done = np.zeros(n_s * n_c, dtype=bool)
@@ -116,13 +117,17 @@ WARM_STARTS = ((13.5, 4.0), (0.0, 12.0), (10.0, 8.0), (30.0, 4.0))
 
 
 def _warm_start(
-    config: EnvConfig, scenario: Scenario, knot_times: np.ndarray, arm_angle_deg: float, lam: float
+    config: EnvConfig,
+    scenario: ForwardFallScenario,
+    knot_times: np.ndarray,
+    arm_angle_deg: float,
+    lam: float,
 ) -> np.ndarray:
     """An ``exponential`` policy's actions on the scenario, sampled at the knot times."""
     from agents.exponential import ExponentialPolicy
 
-    env = ForwardFallEnv(**_env_kwargs(config))
-    obs, _ = env.reset(seed=0, options=config.values_of(scenario))
+    env = ForwardFallEnv(**config.kwargs())
+    obs, _ = env.reset(seed=0, options=scenario.options())
     policy = ExponentialPolicy(arm_angle_deg=arm_angle_deg, lam=lam)
     policy.reset(env)
     times, actions = [], []
@@ -134,14 +139,6 @@ def _warm_start(
         if terminated or truncated:
             break
     return np.interp(knot_times, times, actions)
-
-
-def _env_kwargs(config: EnvConfig) -> dict:
-    from dataclasses import asdict
-
-    kw = asdict(config)
-    kw.pop("phi0")
-    return kw
 
 
 def step_times(config: EnvConfig) -> np.ndarray:
@@ -161,7 +158,7 @@ def as_step_plan(actions: Sequence[float], config: EnvConfig) -> np.ndarray:
 
 def optimise(
     config: EnvConfig,
-    scenarios: Sequence[Scenario],
+    scenarios: Sequence[ForwardFallScenario],
     cem: CEMConfig = CEMConfig(),
     warm: Sequence[Sequence[Sequence[float]]] | None = None,
 ) -> list[Plan]:
@@ -241,7 +238,7 @@ def _pad(rows: list[np.ndarray], n: int) -> list[np.ndarray]:
 
 def _refine(
     config: EnvConfig,
-    scenarios: Sequence[Scenario],
+    scenarios: Sequence[ForwardFallScenario],
     cem: CEMConfig,
     rng: np.random.Generator,
     knot_times: np.ndarray,
@@ -299,14 +296,14 @@ class OptimalPolicy:
         self._step = 0
 
     @staticmethod
-    def _key(scenario: Scenario) -> tuple:
+    def _key(scenario: ForwardFallScenario) -> tuple:
         g = scenario.ground
         return (scenario.v0, g.kx, g.ky, g.bx, g.by, g.adhesive, scenario.dynamics)
 
     def prepare(
         self,
         config: EnvConfig,
-        scenarios: Sequence[Scenario],
+        scenarios: Sequence[ForwardFallScenario],
         cache: Path | None = None,
         warm: Sequence[Sequence[Sequence[float]]] | None = None,
     ) -> None:

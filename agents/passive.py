@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 
 
 class PassivePolicy:

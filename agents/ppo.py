@@ -16,8 +16,8 @@ from pathlib import Path
 
 import numpy as np
 
-from fallenv.envs.single import ForwardFallEnv
-from fallenv.envs.task import OBS_SIZE
+from fallenv.envs import ForwardFallEnv
+from fallenv.envs.paper.task import OBS_SIZE
 
 
 def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:

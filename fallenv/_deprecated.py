@@ -23,6 +23,10 @@ MOVED: dict[str, str] = {
     "fallenv.physics.peaks": "fallenv.core.peaks",
     "fallenv.validation": "fallenv.core.checks",
     "fallenv._jit": "fallenv.core.jit",
+    "fallenv.envs.config": "fallenv.envs.paper.spec",
+    "fallenv.envs.task": "fallenv.envs.paper.task",
+    "fallenv.envs.elbow.config": "fallenv.envs.elbow.spec",
+    "fallenv.envs.elbow.sb3": "fallenv.envs.sb3",
 }
 """Old module name -> new module name (moved in 0.2.0, to be removed in 0.3.0)."""
 

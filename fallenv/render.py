@@ -1,6 +1,7 @@
-"""Drawing of the two-body fall: an off-screen RGB image or a pygame window.
+"""Drawing of a fall: an off-screen RGB image or a pygame window.
 
-Only drawing lives here: the caller passes a ``Frame`` with the state and loads it already has.
+Only drawing lives here, of any model: the caller passes a ``Frame`` with the pose (a chain of
+joints from the feet) and the loads it already has; this module knows no model's equations.
 pygame (``pip install pygame-ce``, extra ``fallenv[render]``) is imported on first use, so that
 the rest of the package works without it.
 """
@@ -14,10 +15,6 @@ from types import ModuleType
 from typing import Any
 
 import numpy as np
-
-from fallenv.physics.paper.kinematics import hand_position, shoulder_position
-from fallenv.physics.paper.parameters import Body, BodyParameters
-from fallenv.physics.paper.state import PhysicalState, physical_state
 
 # World window that must always be visible: the standing body with its head (about 1.65 m) and
 # the fallen body reaching about 1.9 m forward, with a strip of ground below y = 0.
@@ -68,98 +65,33 @@ def _pygame() -> ModuleType:
 
 @dataclass(frozen=True)
 class Frame:
-    """What one image shows: the pose, the ground force on the hand and a few numbers."""
+    """What one image shows: the pose, the ground force at the contact point and a few numbers.
 
-    phi1: float
-    """rad, body 1's angle from the +x axis (standing: pi/2)."""
-    phi2: float
-    """rad, shoulder angle from body 1 to body 2 (arms along the body: 0)."""
+    The model's environment builds it (``env.frame()``); the renderer only draws it: a chain of
+    links from the feet, at the origin, through ``joints``.
+    """
+
+    joints: tuple[tuple[float, float], ...]
+    """m, (x, y) of the joints from body 1's top (the shoulder) to the contact point (the hand),
+    in order; the feet are at the origin."""
     force_x: float
-    """N, horizontal ground force on the hand (both hands)."""
+    """N, horizontal ground force at the contact point (both hands)."""
     force_y: float
-    """N, vertical ground force on the hand (both hands)."""
+    """N, vertical ground force at the contact point (both hands)."""
     t: float
     """s, time since the start of the fall."""
-    shoulder_torque: float
-    """N m, torque applied at the shoulder."""
     in_contact: bool
     """Whether the hand is on (in) the ground."""
     peak_force_y: float
     """N, the largest F_y so far (both hands)."""
+    body_weight: float
+    """N, the body weight of the figures in body weights."""
+    torques: tuple[tuple[str, float], ...] = ()
+    """(joint, N m) of the torques to show, e.g. ("shoulder", 35.0)."""
     label: str = ""
     """Free text shown in the bottom-left corner, e.g. the policy's name."""
-    joints: tuple[tuple[float, float], ...] | None = None
-    """m, the shoulder, the joints of the arm and the hand, for a model with more links than the
-    paper's (``elbow_frame``); None: shoulder and hand of the paper's body from phi1, phi2."""
     trunk_contact: tuple[float, float] | None = None
     """m, where the chest or the head is on the floor, if it is."""
-    elbow_torque: float | None = None
-    """N m, torque at the elbow (shown when given)."""
-    body_weight: float | None = None
-    """N, the body weight for the BW figures (None: Table 1's)."""
-
-    @classmethod
-    def from_state(cls, state: PhysicalState, label: str = "") -> Frame:
-        """The frame of a simulation's physical state."""
-        return cls(
-            phi1=state.phi1,
-            phi2=state.phi2,
-            force_x=state.force_x,
-            force_y=state.force_y,
-            t=state.t,
-            shoulder_torque=state.shoulder_torque,
-            in_contact=state.in_contact,
-            peak_force_y=state.peak_force_y,
-            label=label,
-        )
-
-    @classmethod
-    def from_row(cls, row: np.ndarray, label: str = "") -> Frame:
-        """The frame of a simulation's state row (``fallenv.physics.paper.state``)."""
-        return cls.from_state(physical_state(row), label)
-
-
-def elbow_frame(params: np.ndarray, row: np.ndarray, label: str = "") -> Frame:
-    """The frame of an elbow-model state row (``fallenv.physics.elbow.state``) with its model's
-    ``ElbowModelParameters.vector()``: three links, the hands' and the trunk's contacts."""
-    from fallenv.physics.elbow.integrator import EV_CHEST, EV_HEAD
-    from fallenv.physics.elbow.kinematics import (
-        body1_point,
-        elbow_point,
-        hand_point,
-        shoulder_point,
-        trig,
-    )
-    from fallenv.physics.elbow.model import unpack
-    from fallenv.physics.elbow.state import Field as F
-
-    m = unpack(params)
-    tr = trig(row[F.PHI1], row[F.PHI2], row[F.PHI3])
-    joints = tuple(
-        tuple(float(v) for v in f(m.chain, tr)) for f in (shoulder_point, elbow_point, hand_point)
-    )
-    modes = int(row[F.MODES])
-    trunk = None
-    for bit, d, e in ((EV_CHEST, m.points.chest_d, m.points.chest_e),
-                      (EV_HEAD, m.points.head_d, m.points.head_e)):  # fmt: skip
-        if (modes >> bit) & 1:
-            trunk = tuple(float(v) for v in body1_point(tr, d, e))
-    c = m.chain
-    return Frame(
-        phi1=float(row[F.PHI1]),
-        phi2=float(row[F.PHI2]),
-        force_x=float(row[F.HAND_FX]),
-        force_y=float(row[F.HAND_FY]),
-        t=float(row[F.T]),
-        shoulder_torque=float(row[F.MUSCLE_SHOULDER]),
-        in_contact=bool(modes & 1),
-        peak_force_y=float(row[F.PEAK_HAND_FY]),
-        label=label,
-        joints=joints,
-        trunk_contact=trunk,
-        elbow_torque=float(row[F.MUSCLE_ELBOW]),
-        body_weight=(c.m1 + c.m2 + c.m3) * c.g,
-    )
 
 
 RENDER_WIDTH, RENDER_HEIGHT = 600, 400
@@ -179,14 +111,10 @@ def check_frame_size(width: int, height: int) -> None:
 class Renderer:
     """Draws ``Frame``s at a fixed world-to-screen scale, off screen or in a window."""
 
-    def __init__(
-        self, width: int = RENDER_WIDTH, height: int = RENDER_HEIGHT, body: Body | None = None
-    ) -> None:
+    def __init__(self, width: int = RENDER_WIDTH, height: int = RENDER_HEIGHT) -> None:
         check_frame_size(width, height)
         self.width = int(width)
         self.height = int(height)
-        self.body = BodyParameters().record() if body is None else body
-        self._weight = (self.body.m1 + self.body.m2) * self.body.g
         # Same scale on both axes, the whole world window fitted and centred.
         self._scale = min(width / (_X_MAX - _X_MIN), height / (_Y_MAX - _Y_MIN))
         self._x0 = (width - self._scale * (_X_MAX - _X_MIN)) / 2 - self._scale * _X_MIN
@@ -264,7 +192,7 @@ class Renderer:
             self._image = pg.Surface((self.width, self.height), 0, 32)
         canvas = self._canvas
         canvas.blit(self._background, (0, 0))
-        pose_ok = all(math.isfinite(v) for v in (frame.phi1, frame.phi2))
+        pose_ok = bool(frame.joints) and all(math.isfinite(v) for p in frame.joints for v in p)
         if pose_ok:
             self._draw_body(pg, canvas, frame)
         pg.transform.smoothscale(canvas, (self.width, self.height), self._image)
@@ -287,15 +215,12 @@ class Renderer:
         return surface
 
     def _draw_body(self, pg: ModuleType, canvas: Any, frame: Frame) -> None:
-        m = self.body
-        if frame.joints is None:
-            joints = (shoulder_position(m, frame.phi1), hand_position(m, frame.phi1, frame.phi2))
-        else:
-            joints = frame.joints
+        joints = frame.joints
         points = [self._px(0.0, 0.0)] + [self._px(x, y) for x, y in joints]
         # The head is decorative: a circle on body 1's axis just past the shoulder.
-        reach = math.hypot(*joints[0]) + _NECK + _HEAD_RADIUS
-        head = self._px(reach * math.cos(frame.phi1), reach * math.sin(frame.phi1))
+        length = math.hypot(*joints[0])
+        reach = (length + _NECK + _HEAD_RADIUS) / length if length > 0 else 0.0
+        head = self._px(reach * joints[0][0], reach * joints[0][1])
 
         pg.draw.circle(canvas, _HEAD, head, self._len(_HEAD_RADIUS))
         _thick_line(pg, canvas, _BODY1, points[0], points[1], self._len(_BODY1_WIDTH))
@@ -346,17 +271,15 @@ class Renderer:
             return
         font, small = fonts
         per_hand = frame.force_y / 2
-        weight = self._weight if frame.body_weight is None else frame.body_weight
+        weight = frame.body_weight
         lines = [
             f"t = {frame.t:.3f} s" + ("   hand on ground" if frame.in_contact else ""),
             f"Fy = {frame.force_y:.0f} N  ({per_hand:.0f} N per hand)",
             f"Fx = {frame.force_x:.0f} N",
             f"peak Fy = {frame.peak_force_y:.0f} N = {frame.peak_force_y / weight:.2f} BW"
             f"  ({frame.peak_force_y / 2:.0f} N per hand)",
-            f"shoulder torque = {frame.shoulder_torque:+.1f} N m",
         ]
-        if frame.elbow_torque is not None:
-            lines.append(f"elbow torque = {frame.elbow_torque:+.1f} N m")
+        lines += [f"{joint} torque = {value:+.1f} N m" for joint, value in frame.torques]
         if frame.trunk_contact is not None:
             lines.append("trunk on ground")
         if not pose_ok:

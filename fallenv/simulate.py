@@ -8,12 +8,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from fallenv.core.checks import check_bool, check_range
+from fallenv.core.rk4 import MAX_DT
 from fallenv.core.rows import STATUS_NONFINITE, STATUS_OK, flag
 from fallenv.physics.paper.dynamics import joint_forces
 from fallenv.physics.paper.integrator import advance, evaluate
 from fallenv.physics.paper.kinematics import hand_position
 from fallenv.physics.paper.parameters import PAPER, BodyParameters
-from fallenv.physics.paper.scenario import MAX_DT, Scenario, initial_row, prescribed_drive_spec
+from fallenv.physics.paper.scenario import Scenario, initial_row, prescribed_drive_spec
 from fallenv.physics.paper.state import Field
 
 MAX_T = 60.0

@@ -9,8 +9,8 @@ import pytest
 import agents
 import fallenv  # noqa: F401
 from agents.optimal import CEMConfig, optimise
-from fallenv.envs.config import EnvConfig
-from fallenv.physics.paper.scenario import Scenario
+from fallenv.envs.paper import EnvConfig
+from fallenv.envs.paper import ForwardFallScenario as Scenario
 
 SMALL_CEM = {"population": 16, "iterations": 2, "n_knots": 8}
 TEST_KWARGS = {"optimal": SMALL_CEM}
@@ -128,7 +128,7 @@ def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence():
         return np.clip([u], -1, 1).astype(np.float32)
 
     warm_return, warm_actions = _play(env, feedback, options)
-    scenario = config.sample_scenario(np.random.default_rng(0))
+    scenario = config.engine().sample(np.random.default_rng(0))
     cem = CEMConfig(**SMALL_CEM, fine_population=8, fine_iterations=2)
     plan = optimise(config, [scenario], cem, warm=[[warm_actions]])[0]
     assert plan.episode_return >= warm_return - 1e-12

@@ -6,15 +6,14 @@ import numpy as np
 import pytest
 
 from agents.optimal import _as_played, episode_returns, step_times
-from fallenv.envs.config import EnvConfig
-from fallenv.envs.single import ForwardFallEnv
-from fallenv.physics.paper.parameters import GroundParameters
-from fallenv.physics.paper.scenario import Scenario
+from fallenv.envs import ForwardFallEnv
+from fallenv.envs.paper import EnvConfig
+from fallenv.envs.paper import ForwardFallScenario as Scenario
 from train import blind_bound
 
 CONFIG = EnvConfig.from_kwargs(**blind_bound.ENV_KWARGS)
 GROUNDS = [(6000.0, 500.0), (24000.0, 1900.0), (16000.0, 1000.0)]
-SCENARIOS = [Scenario(v0=0.3, ground=GroundParameters.isotropic(k, b, True)) for k, b in GROUNDS]
+SCENARIOS = [Scenario(v0=0.3, ground_stiffness=k, ground_damping=b) for k, b in GROUNDS]
 
 
 def _plans(n: int, seed: int = 0) -> np.ndarray:
@@ -29,7 +28,7 @@ def _plans(n: int, seed: int = 0) -> np.ndarray:
 def _touchdown_step(plan: np.ndarray) -> int:
     """The control step the hands first touch in, played in the single environment."""
     env = ForwardFallEnv(**blind_bound.ENV_KWARGS)
-    env.reset(options=CONFIG.values_of(SCENARIOS[0]))
+    env.reset(options=SCENARIOS[0].options())
     for n, a in enumerate(plan):
         obs, _, terminated, truncated, _ = env.step(np.array([a], dtype=np.float32))
         if obs[blind_bound.CONTACT] > 0.5:

@@ -14,7 +14,7 @@ import pytest
 from gymnasium.wrappers import TimeAwareObservation
 
 import fallenv  # noqa: F401
-from fallenv.envs.config import RESET_OPTIONS
+from fallenv.envs.paper import RESET_OPTIONS
 from fallenv.envs.sb3 import ForwardFallSB3VecEnv
 
 ROOT = Path(__file__).resolve().parent.parent

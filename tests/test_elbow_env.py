@@ -1,34 +1,25 @@
-"""ForwardFallElbow-v0: the checkers, the arguments, the front ends' agreement, the reward."""
+"""ForwardFallElbow-v0: its arguments across each other, the reward, the elbow, the substep.
+
+Every environment's contracts (checkers, seeding, batches, errors, pickling, rendering) are the
+contract suite's (``test_contracts.py``)."""
 
 from __future__ import annotations
 
-import inspect
 import math
 import re
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.error import ResetNeeded
-from gymnasium.utils.env_checker import check_env
 
 import fallenv  # noqa: F401 - registers the environments
 from fallenv.envs.elbow import ElbowEnvConfig, ForwardFallElbowEnv
-from fallenv.envs.elbow.sb3 import ForwardFallElbowSB3VecEnv
 from fallenv.envs.elbow.task import OBS_NAMES, TaskField
 from fallenv.physics.elbow.contact import ContactParameters
 from fallenv.physics.elbow.initial import stumble_rate
-from fallenv.physics.elbow.model import ElbowModelParameters, with_ground
+from fallenv.physics.elbow.model import VECTOR_SIZE, ElbowModelParameters, P, with_ground
 from fallenv.physics.elbow.segments import ChainParameters
 from fallenv.physics.elbow.trunk import TORSO_IMPACT_SPEED_LIMIT
-
-CONFIGS = [
-    {},
-    {"elbow_locked": True},
-    {"contact": "paper"},
-    {"surface": "padded", "strength": "older_female"},
-    {"body": "paper", "v0": (0.0, 1.5), "ground_stiffness": (8000, 20000)},
-]
 
 
 def _raise_arms(obs: np.ndarray, elbow: float = -0.6) -> np.ndarray:
@@ -48,18 +39,6 @@ def _episode(env, policy, seed=0, options=None):
             return np.array(rewards), infos
 
 
-@pytest.mark.parametrize("kwargs", CONFIGS)
-def test_gymnasium_check_env(kwargs):
-    env = gym.make("ForwardFallElbow-v0", **kwargs)
-    check_env(env.unwrapped, skip_render_check=True)
-
-
-def test_sb3_check_env():
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    sb3_check_env(ForwardFallElbowEnv(), warn=True)
-
-
 def test_spaces_and_time():
     env = gym.make("ForwardFallElbow-v0", control_dt=0.02, physics_dt=0.002)
     assert env.action_space == gym.spaces.Box(-1, 1, (2,), np.float32)
@@ -70,85 +49,17 @@ def test_spaces_and_time():
 
 @pytest.mark.parametrize(
     ("kwargs", "name"),
-    [
-        ({"body": "table"}, "body"),
-        ({"body_height": 0.5}, "body_height"),
-        ({"body_mass": 500}, "body_mass"),
+    [  # across arguments (each argument's own range: the contract suite)
         ({"body": "paper", "body_mass": 70}, "body_mass"),
-        ({"strength": "strong"}, "strength"),
-        ({"contact": "spring"}, "contact"),
-        ({"surface": "ice"}, "surface"),
+        ({"body": "paper", "body_height": 1.7}, "body_height"),
         ({"contact": "paper", "surface": "padded"}, "surface"),
-        ({"elbow_locked": "yes"}, "elbow_locked"),
-        ({"delay": -0.01}, "delay"),
-        ({"delay": 0.5}, "delay"),
-        ({"v0": -1.0}, "v0"),
-        ({"v0": (1.0, 0.5)}, "v0"),
-        ({"ground_stiffness": float("nan")}, "ground_stiffness"),
-        ({"ground_damping": -1}, "ground_damping"),
-        ({"initial_lean_deg": 60}, "initial_lean_deg"),
-        ({"t_max": 0}, "t_max"),
+        ({"delay": 0.15, "control_dt": 0.004, "physics_dt": 0.002}, "delay"),
         ({"physics_dt": 0.003}, "control_dt"),
-        ({"physics_dt": 0.01}, "physics_dt"),
-        ({"impact_penalty": -1}, "impact_penalty"),
-        ({"effort_cost_weight": -1}, "effort_cost_weight"),
-        ({"arrest_rate": 20}, "arrest_rate"),
-        ({"elbow": True}, "elbow"),
-        ({"render_mode": "ascii"}, "render_mode"),
-        ({"width": 3}, "width"),
     ],
 )
 def test_bad_arguments_name_themselves(kwargs, name):
     with pytest.raises(ValueError, match=re.escape(name)):
         ForwardFallElbowEnv(**kwargs)
-
-
-def test_docstring_lists_every_argument_with_its_default():
-    doc = ForwardFallElbowEnv.__doc__
-    rows = {}
-    for line in doc.split("## Arguments")[1].split("##")[0].splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) == 4 and cells[0] not in ("Parameter", "-----------"):
-            for name in cells[0].split(", "):
-                rows[name] = cells[2]
-    params = inspect.signature(ForwardFallElbowEnv).parameters
-    names = [n for n, p in params.items() if p.kind != p.VAR_KEYWORD]
-    assert sorted(rows) == sorted(names)
-    for name in names:
-        default = params[name].default
-        if name in ("width", "height"):
-            continue
-        assert rows[name] == (f'"{default}"' if isinstance(default, str) else str(default)), name
-
-
-def test_action_contract():
-    env = ForwardFallElbowEnv()
-    with pytest.raises(ResetNeeded):
-        env.step(np.zeros(2, np.float32))
-    env.reset(seed=0)
-    for bad in (np.zeros(1), np.zeros(3), np.zeros((2, 1))):
-        with pytest.raises(ValueError, match=r"shape \(2,\)"):
-            env.step(bad)
-    with pytest.raises(ValueError, match="NaN"):
-        env.step(np.array([0.0, np.nan]))
-    # Clipping: an action beyond the box acts as its edge.
-    a = ForwardFallElbowEnv()
-    b = ForwardFallElbowEnv()
-    a.reset(seed=1), b.reset(seed=1)
-    for _ in range(30):
-        oa = a.step(np.array([5.0, -3.0]))[0]
-        ob = b.step(np.array([1.0, -1.0]))[0]
-    np.testing.assert_array_equal(oa, ob)
-
-
-def test_step_after_the_end_needs_a_reset():
-    env = ForwardFallElbowEnv(t_max=0.05)
-    env.reset(seed=0)
-    for _ in range(5):
-        *_, trunc, _ = env.step(np.zeros(2))
-    assert trunc
-    with pytest.raises(ResetNeeded):
-        env.step(np.zeros(2))
 
 
 def test_episode_return_is_minus_peak_over_weight_plus_the_other_terms():
@@ -214,9 +125,11 @@ def test_patched_ground_equals_a_model_built_on_it():
         chain=p.chain, hand=ContactParameters(k=k, c=b / p.chain.weight)
     ).vector()
     patched = with_ground(p.vector(), k, b)
-    hand_and_rest = np.r_[0:72, 77:85]  # all but the paper's ground, which the built one lacks
-    np.testing.assert_array_equal(patched[hand_and_rest], built[hand_and_rest])
-    np.testing.assert_array_equal(patched[72:76], [k, k, b, b])
+    ground = [P.GROUND_KX, P.GROUND_KY, P.GROUND_BX, P.GROUND_BY]
+    rest = [i for i in range(VECTOR_SIZE) if i not in ground]  # the built one lacks the ground
+    np.testing.assert_array_equal(patched[rest], built[rest])
+    np.testing.assert_array_equal(patched[ground], [k, k, b, b])
+    assert patched[P.HAND_K] == k and patched[P.HAND_C] == b / p.chain.weight
 
 
 def test_reset_options_and_ranges():
@@ -225,11 +138,11 @@ def test_reset_options_and_ranges():
     for seed in range(5):
         env.reset(seed=seed)
         s = env.scenario
-        assert 0.0 <= s["v0"] <= 1.5 and 5000 <= s["ground_stiffness"] <= 25000
-        seen.add(round(s["v0"], 6))
+        assert 0.0 <= s.v0 <= 1.5 and 5000 <= s.ground_stiffness <= 25000
+        seen.add(round(s.v0, 6))
     assert len(seen) == 5
     env.reset(seed=0, options={"v0": 0.7, "ground_damping": 900})
-    assert env.scenario["v0"] == 0.7 and env.scenario["ground_damping"] == 900
+    assert env.scenario.v0 == 0.7 and env.scenario.ground_damping == 900
     row = env.row
     expected = stumble_rate(env.unwrapped.model, 0.7)
     assert row[TaskField.DPHI1] == pytest.approx(expected)
@@ -248,65 +161,6 @@ def test_same_seed_same_episode_and_default_ground():
     ra, _ = _episode(a, _raise_arms, seed=3)
     rb, _ = _episode(b_, _raise_arms, seed=3)
     np.testing.assert_array_equal(ra, rb)
-
-
-def _random_policy(seed, n):
-    rng = np.random.default_rng(seed)
-    return lambda: rng.uniform(-1, 1, (n, 2)).astype(np.float32)
-
-
-def test_vector_env_equals_single_envs():
-    n, kwargs = 3, {"v0": (0.0, 1.5), "t_max": 0.8}
-    venv = gym.make_vec("ForwardFallElbow-v0", num_envs=n, **kwargs)
-    singles = [ForwardFallElbowEnv(**kwargs) for _ in range(n)]
-    obs, _ = venv.reset(seed=10)
-    for i, env in enumerate(singles):
-        np.testing.assert_array_equal(obs[i], env.reset(seed=10 + i)[0])
-    actions = _random_policy(0, n)
-    done = np.zeros(n, bool)
-    for _ in range(79):
-        a = actions()
-        obs, rew, term, trunc, infos = venv.step(a)
-        for i, env in enumerate(singles):
-            if done[i]:
-                continue
-            o, r, te, tr, info = env.step(a[i])
-            np.testing.assert_array_equal(obs[i], o)
-            assert rew[i] == np.float64(r) and term[i] == te and trunc[i] == tr
-            assert set(info) <= set(infos)
-            for key, value in info.items():  # every key, each from its own code path
-                batched = infos[key][i]
-                assert batched == value or (np.isnan(batched) and np.isnan(value)), key
-            done[i] = te or tr
-    venv.close()
-
-
-def test_sb3_vec_env_equals_single_envs():
-    n = 2
-    venv = ForwardFallElbowSB3VecEnv(num_envs=n, seed=5, v0=(0.0, 1.0))
-    singles = [ForwardFallElbowEnv(v0=(0.0, 1.0)) for _ in range(n)]
-    obs = venv.reset()
-    for i, env in enumerate(singles):
-        np.testing.assert_array_equal(obs[i], env.reset(seed=5 + i)[0])
-    actions = _random_policy(1, n)
-    finished = 0
-    for _ in range(400):
-        a = actions()
-        obs, rew, dones, infos = venv.step(a)
-        for i, env in enumerate(singles):
-            o, r, te, tr, info = env.step(a[i])
-            assert rew[i] == np.float32(r)
-            if te or tr:
-                finished += 1
-                np.testing.assert_array_equal(infos[i]["terminal_observation"], o)
-                assert infos[i]["TimeLimit.truncated"] == (tr and not te)
-                assert infos[i]["peak_force_y"] == info["peak_force_y"]
-                env.reset()  # its own generator continues, as the VecEnv's does
-                o = env._obs.copy()
-            np.testing.assert_array_equal(obs[i], o)
-        if finished >= 3:
-            break
-    assert finished >= 3
 
 
 def test_render_draws_three_links_and_the_trunk_contact():

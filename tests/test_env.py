@@ -1,17 +1,18 @@
-"""ForwardFall-v0 as users meet it: registration, checkers, baseline fidelity, rewards, errors."""
+"""ForwardFall-v0 as users meet it: registration, baseline fidelity, rewards, the stiff ground.
+
+Every environment's contracts (checkers, seeding, batches, errors, pickling, rendering) are the
+contract suite's (``test_contracts.py``)."""
 
 import math
-import pickle
 import subprocess
 import sys
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
 
 import fallenv
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 from fallenv.physics.paper.reference import reference
 from fallenv.reproduce import figure_curves, load_config
 
@@ -49,28 +50,12 @@ def test_registered_on_import_and_by_module_prefix():
 
 
 def test_make_vec_uses_the_batched_implementation():
-    from fallenv.envs.vector import ForwardFallVectorEnv
+    from fallenv.envs import ForwardFallVectorEnv
 
     venv = gym.make_vec("ForwardFall-v0", num_envs=3)
     assert isinstance(venv.unwrapped, ForwardFallVectorEnv)
     obs, _ = venv.reset(seed=0)
     assert obs.shape == (3, 12) and obs.dtype == np.float32
-
-
-@pytest.mark.parametrize("env_id", ["ForwardFall-v0", "ForwardFall-v1"])
-@pytest.mark.parametrize("mode", ["action", "baseline"])
-def test_gymnasium_and_sb3_checkers_pass_without_warnings(mode, env_id, monkeypatch):
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")
-    for render_mode in ("rgb_array", "human"):
-        env = gym.make(env_id, mode=mode, render_mode=render_mode)
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")
-            check_env(env.unwrapped, skip_render_check=False)
-            sb3_check_env(env.unwrapped)
-        env.close()
 
 
 @pytest.mark.parametrize("figure, params, t_max", list(figure_scenarios()))
@@ -113,7 +98,7 @@ def test_baseline_episode_reproduces_simulate_on_random_scenarios():
 
 def test_action_mode_peak_matches_reference_under_the_same_torques():
     """Touchdown is located inside the step in action mode too (adaptive solve, same torques)."""
-    env = ForwardFallEnv(v0=0.6, dynamics="consistent", torque_cost_weight=0.0)
+    env = ForwardFallEnv(v0=0.6, dynamics="consistent", effort_cost_weight=0.0)
     obs, _ = env.reset(seed=3)
     start = env.state
     torques = []
@@ -154,7 +139,8 @@ def test_reward_terms_add_up_and_sum_to_minus_peak(mode):
     steps = run_episode(env, seed=1)
     total_peak = 0.0
     for _, reward, _, _, info in steps:
-        parts = info["reward_peak"] + info["reward_impact"] + info["reward_torque"]
+        parts = info["reward_peak"] + info["reward_impact"] + info["reward_effort"]
+        assert info["reward_torque"] == info["reward_effort"]  # the deprecated name, a repeat
         assert reward == pytest.approx(parts, abs=1e-12)
         total_peak += info["reward_peak"]
     weight = fallenv.BodyParameters().weight
@@ -184,37 +170,6 @@ def test_stiff_arm_arrests_the_fall():
     assert math.isfinite(info["touchdown_time"]) and info["t"] < 3.0
 
 
-def test_observations_are_float32_inside_bounds_and_fresh():
-    env = gym.make("ForwardFall-v0", v0=(0.0, 2.0))
-    obs, _ = env.reset(seed=0)
-    seen = [obs]
-    for _ in range(300):
-        obs, *_, terminated, truncated, _ = env.step(env.action_space.sample())
-        assert obs.dtype == np.float32 and env.observation_space.contains(obs)
-        assert all(obs is not o for o in seen[-3:])
-        seen.append(obs)
-        if terminated or truncated:
-            obs, _ = env.reset()
-
-
-def test_same_seed_same_episode_and_pickle():
-    kw = {"v0": (0.0, 1.0), "ground_damping": (800.0, 1200.0)}
-    a = run_episode(gym.make("ForwardFall-v0", **kw), seed=11)
-    b = run_episode(gym.make("ForwardFall-v0", **kw), seed=11)
-    assert len(a) == len(b)
-    for sa, sb in zip(a, b, strict=True):
-        np.testing.assert_array_equal(sa[0], sb[0])
-        assert sa[1:4] == sb[1:4]
-    env = ForwardFallEnv(**kw)
-    env.reset(seed=5)
-    env.step(np.array([0.2], np.float32))
-    clone = pickle.loads(pickle.dumps(env))
-    x = env.step(np.array([0.5], np.float32))
-    y = clone.step(np.array([0.5], np.float32))
-    np.testing.assert_array_equal(x[0], y[0])
-    assert x[1] == y[1]
-
-
 def test_ranges_are_sampled_and_options_override():
     env = ForwardFallEnv(v0=(0.2, 0.9), ground_stiffness=(10000.0, 20000.0))
     v0s = set()
@@ -233,48 +188,55 @@ def test_ranges_are_sampled_and_options_override():
 
 @pytest.mark.parametrize(
     "kwargs, name",
-    [
-        ({"mode": "torque"}, "mode"),
-        ({"dynamics": "exact"}, "dynamics"),
-        ({"v0": -0.1}, "v0"),
-        ({"v0": (1.0, 0.5)}, "v0"),
-        ({"v0": (0.0, math.nan)}, r"v0\[1\]"),
-        ({"lam": 0.0}, "lam"),
-        ({"arm_angle_deg": 120.0}, "arm_angle_deg"),
-        ({"phi0": -1.0}, "phi0"),
-        ({"ground_stiffness": math.inf}, "ground_stiffness"),
-        ({"ground_damping": -1.0}, "ground_damping"),
-        ({"max_torque": 0.0}, "max_torque"),
-        ({"max_torque": math.nan}, "max_torque"),
-        ({"t_max": -1.0}, "t_max"),
+    [  # across arguments (each argument's own range: the contract suite)
         ({"control_dt": 0.0105}, "control_dt"),
-        ({"physics_dt": 0.01, "control_dt": 0.02}, "physics_dt"),
-        ({"initial_lean_deg": 60.0}, "initial_lean_deg"),
-        ({"range_of_motion_deg": (-50.0, 200.0)}, r"range_of_motion_deg\[1\]"),
-        ({"render_mode": "ansi"}, "render_mode"),
-        ({"max_torqe": 100.0}, "unknown argument"),
+        ({"physics_dt": 0.004, "control_dt": 0.01}, "control_dt"),
+        ({"t_max": 0.005}, "t_max"),
+        ({"effort_cost_weight": 0.0, "torque_cost_weight": 0.0}, "not both"),
     ],
 )
-def test_bad_arguments_raise_value_error_naming_them(kwargs, name):
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # gym.make's own warning about an unknown render mode
-        with pytest.raises(ValueError, match=name):
-            gym.make("ForwardFall-v0", **kwargs)
+def test_arguments_that_do_not_fit_together_raise_value_error_naming_them(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        ForwardFallEnv(**kwargs)
 
 
-def test_bad_reset_options_and_nan_action_raise():
-    env = ForwardFallEnv()
-    with pytest.raises(ValueError, match="unknown reset option"):
-        env.reset(seed=0, options={"speed": 1.0})
-    with pytest.raises(ValueError, match="v0"):
-        env.reset(seed=0, options={"v0": math.nan})
-    env.reset(seed=0)
-    with pytest.raises(ValueError, match="action must not be NaN"):
-        env.step(np.array([math.nan], np.float32))
+def test_the_old_argument_names_warn_and_mean_the_new_ones():
+    renamed = (("torque_cost_weight", "effort_cost_weight"),
+               ("arrest_dphi1", "arrest_body_rate"), ("arrest_dphi2", "arrest_rate"))  # fmt: skip
+    for old, new in renamed:
+        with pytest.warns(DeprecationWarning, match=f"{old} is deprecated: use {new}"):
+            env = ForwardFallEnv(**{old: 0.3})
+        assert getattr(env.config, new) == 0.3
 
 
-def test_rgb_array_render():
-    env = gym.make("ForwardFall-v0", render_mode="rgb_array")
-    env.reset(seed=0)
-    frame = env.render()
-    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+def _arms_forward(obs: np.ndarray) -> np.ndarray:
+    """A PD law that holds the arms forward, so the hands land and take the fall."""
+    phi2 = math.atan2(obs[3], obs[2])
+    return np.array([np.clip(3.0 * (1.4 - phi2) - 0.3 * obs[5], -1, 1)], np.float32)
+
+
+def _landing(**kwargs) -> dict:
+    env = ForwardFallEnv(**{"v0": 0.5, **kwargs})
+    obs, _ = env.reset(seed=0)
+    while True:
+        obs, _, terminated, truncated, info = env.step(_arms_forward(obs))
+        if terminated or truncated:
+            return info
+
+
+@pytest.mark.parametrize("damping", [7000.0, 2.0e4, 1.0e5])
+def test_a_stiffly_damped_ground_steps_stably_at_the_default_physics_dt(damping):
+    """These settings raised ZeroDivisionError or gave 1e7-1e10 N before the step adapted."""
+    coarse = _landing(ground_damping=damping)
+    fine = _landing(ground_damping=damping, physics_dt=1e-4)
+    assert coarse["arrested"] and fine["arrested"]
+    assert coarse["peak_force_y"] == pytest.approx(fine["peak_force_y"], rel=1e-3)
+
+
+def test_the_largest_physics_dt_gives_the_same_fall():
+    """physics_dt = 5 ms gave peaks 21 times too high on the training distribution."""
+    for v0 in (0.2, 0.9):
+        for b in (800.0, 2000.0):
+            infos = [_landing(v0=v0, ground_damping=b, physics_dt=dt) for dt in (5e-3, 2e-4)]
+            assert infos[0]["peak_force_y"] == pytest.approx(infos[1]["peak_force_y"], rel=1e-3)
+            assert infos[0]["arrested"] == infos[1]["arrested"]

@@ -9,10 +9,10 @@ from gymnasium.utils import seeding
 
 import fallenv  # noqa: F401
 from fallenv.core.rows import flag
-from fallenv.envs.config import RESET_OPTIONS
+from fallenv.envs import ForwardFallEnv
+from fallenv.envs.paper import RESET_OPTIONS
+from fallenv.envs.paper.task import TaskField
 from fallenv.envs.sb3 import ForwardFallSB3VecEnv
-from fallenv.envs.single import ForwardFallEnv
-from fallenv.envs.task import TaskField
 
 RANGES = {"v0": (0.0, 1.5), "ground_stiffness": (5000.0, 25000.0), "ground_damping": (400.0, 2e3)}
 ENVELOPE = {**RANGES, "dynamics": ("paper", "consistent"), "adhesive": (True, False)}

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from agents.exponential import ExponentialPolicy
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 from train import evaluate
 from train.evaluate import Episode
 

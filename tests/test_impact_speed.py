@@ -12,10 +12,10 @@ from gymnasium.utils.env_checker import data_equivalence
 from scipy.optimize import brentq
 
 import fallenv  # noqa: F401
-from fallenv.envs import task as tk
+from fallenv.envs import ForwardFallEnv
 from fallenv.envs.info import NO_IMPACT_SPEED
+from fallenv.envs.paper import task as tk
 from fallenv.envs.sb3 import ForwardFallSB3VecEnv
-from fallenv.envs.single import ForwardFallEnv
 from fallenv.physics.paper.reference import reference
 
 STIFF = {"v0": 1.5, "ground_stiffness": 25000.0, "ground_damping": 2000.0}
@@ -139,10 +139,10 @@ def test_gymnasium_and_sb3_checkers_pass_with_the_nan_in_info(env_id):
 
 def test_v1_penalty_definition():
     """impact_penalty + impact_penalty_per_speed * max(v - 0.5, 0), in body weights."""
-    task = ForwardFallEnv(impact_penalty_per_speed=4.0)._task
+    task = ForwardFallEnv(impact_penalty_per_speed=4.0).engine.task
     for v, expected in ((0.0, 20.0), (0.5, 20.0), (1.5, 24.0), (15.0, 78.0)):
         assert tk.impact_penalty(task, v) == pytest.approx(expected, abs=1e-12)
-    v0_task = ForwardFallEnv()._task
+    v0_task = ForwardFallEnv().engine.task
     assert all(tk.impact_penalty(v0_task, v) == 20.0 for v in (0.0, 3.0, 15.0))
     env = gym.make("ForwardFall-v1", v0=1.0)
     _, info, _ = _play(env, 0.0)
@@ -211,7 +211,12 @@ def test_registration_and_arguments():
     assert spec.max_episode_steps == gym.spec("ForwardFall-v0").max_episode_steps
     assert gym.make("ForwardFall-v1").unwrapped.config.impact_penalty_per_speed == 4.0
     assert gym.make("ForwardFall-v0").unwrapped.config.impact_penalty_per_speed == 0.0
-    assert gym.make("ForwardFall-v1", impact_penalty_per_speed=1.0).unwrapped._task[-1] == 1.0
+    assert (
+        gym.make(
+            "ForwardFall-v1", impact_penalty_per_speed=1.0
+        ).unwrapped.engine.task.impact_penalty_per_speed
+        == 1.0
+    )
     with pytest.raises(ValueError, match=r"impact_penalty_per_speed must be finite and in \[0"):
         ForwardFallEnv(impact_penalty_per_speed=-1.0)
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import ast
 import inspect
-import re
 import shutil
 from pathlib import Path
 
@@ -13,8 +12,8 @@ import pytest
 
 import fallenv
 from fallenv.core.jit import sources_digest
-from fallenv.envs.config import EnvConfig
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
+from fallenv.envs.paper import EnvConfig
 from fallenv.physics.paper.parameters import PAPER
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH
 
@@ -74,7 +73,7 @@ def test_cache_key_sees_every_source_file_in_every_subfolder(tmp_path):
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
     before = sources_digest(copy)
     assert before == sources_digest(PACKAGE)
-    for sub in ("physics/paper/contact.py", "core/rows.py", "envs/task.py"):
+    for sub in ("physics/paper/contact.py", "core/rows.py", "envs/paper/task.py"):
         path = copy / sub
         original = path.read_text(encoding="utf-8")
         path.write_text(original + "\n# an edit\n", encoding="utf-8")
@@ -85,51 +84,18 @@ def test_cache_key_sees_every_source_file_in_every_subfolder(tmp_path):
     assert sources_digest(copy) != before
 
 
-def _documented_arguments() -> dict[str, str]:
-    """Parameter -> Default column of the class docstring's Arguments table."""
-    doc = inspect.getdoc(ForwardFallEnv)
-    section = doc.split("## Arguments", 1)[1].split("\n## ", 1)[0]
-    rows = {}
-    for line in section.splitlines():
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
-        if len(cells) < 4 or cells[0] in ("Parameter", "") or set(cells[0]) <= {"-"}:
-            continue
-        names = [n.strip() for n in cells[0].split(",")]
-        defaults = [d.strip() for d in cells[2].split(",")] if len(names) > 1 else [cells[2]]
-        assert len(defaults) == len(names), line
-        rows.update(zip(names, defaults, strict=True))
-    return rows
-
-
-def _parse_default(text: str):
-    return ast.literal_eval(re.sub(r"\bNone\b", "None", text.replace('"', "'")))
-
-
-def test_docstring_arguments_table_matches_the_constructor():
-    documented = _documented_arguments()
-    signature = inspect.signature(ForwardFallEnv.__init__).parameters
-    accepted = [n for n, p in signature.items() if n != "self" and p.kind != p.VAR_KEYWORD]
-    assert sorted(documented) == sorted(accepted)
-    for name in accepted:
-        real = signature[name].default
-        assert _parse_default(documented[name]) == real, (name, documented[name], real)
-
-
 def test_every_default_is_written_once():
-    """The constructor's defaults are EnvConfig's (the renderer's for its frame size), and the
-    scenario's are the paper's."""
-    signature = inspect.signature(ForwardFallEnv.__init__).parameters
+    """The constructor's defaults are the arguments' (the renderer's for its frame size), the
+    configuration stores them, and the scenario's are the paper's, as ``simulate``'s are."""
+    signature = inspect.signature(ForwardFallEnv).parameters
     config = EnvConfig()
     assert (signature["width"].default, signature["height"].default) == (
         RENDER_WIDTH,
         RENDER_HEIGHT,
     )
-    for name, p in signature.items():
-        if name in ("self", "render_mode", "width", "height") or p.kind == p.VAR_KEYWORD:
-            continue
-        value = getattr(config, name)
-        is_range = isinstance(value, tuple) and name != "range_of_motion_deg"
-        assert p.default == (value[0] if is_range else value), name
+    for argument in EnvConfig.arguments:
+        assert signature[argument.name].default == argument.default
+        assert getattr(config, argument.name) == argument.stored_default
     sim = inspect.signature(fallenv.simulate).parameters
     for name in ("arm_angle_deg", "v0", "lam", "ground_stiffness", "ground_damping", "dynamics"):
         assert sim[name].default == getattr(PAPER, name)

@@ -13,25 +13,25 @@ pytest.importorskip("pygame")
 from fallenv.render import Frame, Renderer  # noqa: E402 - after the skip on a missing pygame
 
 STANDING = Frame(
-    phi1=math.pi / 2,
-    phi2=0.0,
+    joints=((0.0, 1.4), (0.0, 0.87)),  # shoulder, hand: the paper's body upright, arms down
     force_x=0.0,
     force_y=0.0,
     t=0.0,
-    shoulder_torque=0.0,
     in_contact=False,
     peak_force_y=0.0,
+    body_weight=671.0,
+    torques=(("shoulder", 0.0),),
 )
 # Body 1 low and the arm reaching forward so that the hand is at the ground.
 FALLEN = Frame(
-    phi1=0.3,
-    phi2=1.946,
+    joints=((1.3375, 0.4137), (1.6688, 0.0)),
     force_x=-150.0,
     force_y=1400.0,
     t=0.412,
-    shoulder_torque=35.0,
     in_contact=True,
     peak_force_y=1530.0,
+    body_weight=671.0,
+    torques=(("shoulder", 35.0),),
     label="fallen",
 )
 
@@ -89,7 +89,7 @@ def test_repeated_calls_return_new_arrays(renderer: Renderer) -> None:
 
 
 def test_non_finite_values_do_not_raise(renderer: Renderer) -> None:
-    frame = replace(FALLEN, phi1=math.nan, force_y=math.inf)
+    frame = replace(FALLEN, joints=((math.nan, 0.4), (1.6, 0.0)), force_y=math.inf)
     assert renderer.rgb_array(frame).shape == (400, 600, 3)
 
 

@@ -10,7 +10,7 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.envs import ForwardFallEnv
 from train import config as tc
 from train import ppo
 

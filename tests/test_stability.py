@@ -19,9 +19,10 @@ from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import fallenv
-from fallenv.envs.single import ForwardFallEnv
+from fallenv.core.rk4 import MAX_DT
+from fallenv.envs import ForwardFallEnv
 from fallenv.physics.paper.reference import reference
-from fallenv.physics.paper.scenario import MAX_DT, SCENARIO_LIMITS
+from fallenv.physics.paper.scenario import SCENARIO_LIMITS
 
 SCALE = int(os.environ.get("FALLENV_STABILITY_SCALE", "1"))
 """Multiplies the number of drawn settings (CI: 1; a thorough local run: 10 or more)."""

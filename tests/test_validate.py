@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from fallenv import validate as va
-from fallenv.envs.config import EnvConfig
+from fallenv.envs.paper import EnvConfig
 from fallenv.physics.elbow.initial import release_from_lean
 from fallenv.physics.elbow.kinematics import hand_position
 from fallenv.physics.elbow.muscles import JointRanges

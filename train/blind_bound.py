@@ -43,10 +43,9 @@ import numpy as np  # noqa: E402
 from agents.optimal import CEMConfig, _as_played, optimise, step_times  # noqa: E402
 from fallenv.core.rows import flag
 from fallenv.envs.batch import FallBatch  # noqa: E402
-from fallenv.envs.config import EnvConfig  # noqa: E402
-from fallenv.envs.task import OBS_NAMES, Out, TaskField  # noqa: E402
-from fallenv.physics.paper.parameters import GroundParameters  # noqa: E402
-from fallenv.physics.paper.scenario import Scenario  # noqa: E402
+from fallenv.envs.paper import EnvConfig  # noqa: E402
+from fallenv.envs.paper import ForwardFallScenario as Scenario  # noqa: E402
+from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField  # noqa: E402
 from train.evaluate import GROUNDS, _ground  # noqa: E402
 
 ENV_KWARGS = {"mode": "action", "impact_penalty_per_speed": 4.0, "max_torque": 150.0}
@@ -84,7 +83,7 @@ def shared_prefix_episodes(
     batch = FallBatch(config, n_c * n_g)
     for g, scenario in enumerate(scenarios):  # environment c * n_g + g
         for c in range(n_c):
-            batch.start(c * n_g + g, config.values_of(scenario))
+            batch.start(c * n_g + g, scenario)
     pre = np.repeat(prefix, n_g, axis=0)
     suf = suffix.reshape(n_c * n_g, -1)
     touched = np.zeros(n_c * n_g, dtype=bool)
@@ -213,8 +212,8 @@ def bound(
 ) -> dict:
     """The search for one fall start; a result row."""
     kb = list(soft_grounds) + list(grounds)
-    scenarios = [Scenario(v0=v0, ground=GroundParameters.isotropic(k, b, adhesive),
-                          dynamics=dynamics) for k, b in kb]  # fmt: skip
+    scenarios = [Scenario(v0=v0, ground_stiffness=k, ground_damping=b, dynamics=dynamics,
+                          adhesive=adhesive) for k, b in kb]  # fmt: skip
     soft = np.arange(len(kb)) < len(soft_grounds)
     plans = optimise(config, scenarios, cem)
     optimum = np.array([-p.episode_return for p in plans])

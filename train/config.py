@@ -320,7 +320,7 @@ def validate(raw: dict[str, Any], source: str = "config") -> TrainConfig:
             f"batch_size: must be <= n_steps * n_envs = {cfg.n_steps * cfg.n_envs} (the rollout), "
             f"got {cfg.batch_size}"
         )
-    from fallenv.envs.config import EnvConfig
+    from fallenv.envs.paper import EnvConfig
 
     try:
         env_config = EnvConfig.from_kwargs(**cfg.env_arguments())

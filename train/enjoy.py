@@ -35,7 +35,7 @@ import yaml  # noqa: E402
 
 import agents  # noqa: E402
 from agents.ppo import model_files  # noqa: E402
-from fallenv.envs.single import ForwardFallEnv  # noqa: E402
+from fallenv.envs import ForwardFallEnv  # noqa: E402
 from train.config import ConfigError, read_run_config  # noqa: E402
 
 

@@ -66,7 +66,7 @@ from scipy import stats  # noqa: E402
 
 import agents  # noqa: E402
 from agents.ppo import model_files  # noqa: E402
-from fallenv.envs.single import ForwardFallEnv  # noqa: E402
+from fallenv.envs import ForwardFallEnv  # noqa: E402
 from fallenv.physics.paper.parameters import DYNAMICS  # noqa: E402
 from train.config import DEFAULT_CONFIG, ConfigError, load, read_run_config  # noqa: E402
 
@@ -384,7 +384,7 @@ def play_agents(
         for g, group in enumerate(groups):
             policy.prepare(
                 env.config,
-                [env.config.sample_scenario(env.np_random, scenarios[i]) for i in group],
+                [env.engine.sample(env.np_random, scenarios[i]) for i in group],
                 cache=OPTIMAL_CACHE,
                 warm=[warm[i] for i in group],
             )

@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 from agents.exponential import TUNED_FILE, ExponentialPolicy  # noqa: E402
-from fallenv.envs.single import ForwardFallEnv  # noqa: E402
+from fallenv.envs import ForwardFallEnv  # noqa: E402
 from fallenv.physics.paper.arm_profile import phi0_from_arm_angle  # noqa: E402
 from train.config import DEFAULT_CONFIG, load  # noqa: E402
 

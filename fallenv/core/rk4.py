@@ -14,6 +14,10 @@ import numpy as np
 
 from fallenv.core.jit import inline_kernel
 
+MAX_DT = 0.005
+"""s, the longest fixed step any model accepts: touchdown, lift-off and the stiff loads are
+resolved inside a step whatever its length, the free fall between them is not."""
+
 RK4_REAL_LIMIT = 2.785
 """Where RK4's stability region ends on the negative real axis (h lambda), for decay rates."""
 RK4_IMAGINARY_LIMIT = 2.828

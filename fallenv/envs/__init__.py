@@ -1,20 +1,21 @@
-"""The fall-arrest task and its front ends: Gymnasium single and vector environments, and a
-stable-baselines3 ``VecEnv``, all over one compiled task kernel.
+"""The models as fall-arrest tasks, behind one family of front ends: one Gymnasium single and
+vector environment class, and one stable-baselines3 ``VecEnv``, for every model.
 
-- ``task``: task fields, observation, reward and termination kernels, the composed step
-- ``config``: the environment's arguments, validated; per-reset sampling of scenario ranges
-- ``batch``: many task rows stepped together (the engine of the vector front ends)
-- ``info``, ``spaces``: what every front end returns, defined once
-- ``base``: what the single environments share (time, rendering, pickling)
-- ``single``: ``ForwardFallEnv`` (``gym.make("ForwardFall-v0")``)
-- ``vector``: ``ForwardFallVectorEnv`` (``gym.make_vec``)
-- ``sb3``: ``ForwardFallSB3VecEnv`` (imports stable-baselines3 on use)
-- ``registration``: the Gymnasium ids (ForwardFall-v0, -v1, ForwardFallElbow-v0)
-- ``elbow``: ``ForwardFallElbow-v0``, the same modules on the elbow model
+Generic (any model):
+
+- ``arguments``: an environment's arguments, each defined once; the configuration they make
+- ``observation``: an observation vector defined once (names, units, bounds)
+- ``spec``: ``FallSpec``, what a model gives the front ends, and its ``Engine``
+- ``info``: the info keys of every front end, read out of rows by one table per model
+- ``contracts``: what every front end checks and raises the same way
+- ``batch``: many rows stepped together (the engine of the vector front ends)
+- ``single``, ``vector``, ``sb3``: the front ends (``sb3`` imports stable-baselines3 on use)
+- ``registration``: every model's ids registered with Gymnasium
+
+Per model: ``paper/`` (``ForwardFall-v0``, ``-v1``) and ``elbow/`` (``ForwardFallElbow-v0``),
+each a task module of kernels and a specification.
 """
 
-from fallenv.envs.config import EnvConfig
-from fallenv.envs.single import ForwardFallEnv
-from fallenv.envs.vector import ForwardFallVectorEnv
+from fallenv.envs.paper import EnvConfig, ForwardFallEnv, ForwardFallVectorEnv
 
 __all__ = ["EnvConfig", "ForwardFallEnv", "ForwardFallVectorEnv"]

@@ -1,22 +1,21 @@
-"""A batch of forward falls stepped together: the engine of both vectorised front ends.
+"""A batch of falls stepped together: the engine of every vectorised front end, for any model.
 
 Each environment i has its own random generator, seeded ``seed + i`` like Gymnasium's sync
-vector env, so environment i of a batch replays a single ``ForwardFallEnv`` seeded ``seed + i``.
+vector env, so environment i of a batch replays a single environment seeded ``seed + i``. The
+batch holds no autoreset policy of its own (the front ends decide).
 """
 
 from __future__ import annotations
 
 import threading
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium.utils import seeding
 
-from fallenv.core.rows import STATUS_OK
-from fallenv.envs import task as tk
-from fallenv.envs.config import EnvConfig
+from fallenv.envs.arguments import Config
 from fallenv.envs.contracts import (
     KERNEL_ERRORS,
     actions_in_range,
@@ -24,10 +23,7 @@ from fallenv.envs.contracts import (
     reset_needed,
     runs_cleanly,
 )
-from fallenv.envs.info import info, infos
-from fallenv.envs.spaces import action_space, observation_space
-from fallenv.physics.paper.scenario import Scenario
-from fallenv.physics.paper.state import Field
+from fallenv.envs.spec import Engine, FallScenario
 
 if TYPE_CHECKING:
     from fallenv.render import Frame, Renderer
@@ -35,24 +31,32 @@ if TYPE_CHECKING:
 _PARALLEL_LAUNCH = threading.Lock()
 
 
-class RowBatch:
-    """``num_envs`` state rows and their generators, stepped by one compiled call with the
-    contracts of ``fallenv.envs.contracts``; the models' batches say what a step is.
+class FallBatch:
+    """``num_envs`` environments of one configuration: their rows, parameters, observations,
+    outputs, generators and scenarios, stepped by one compiled call with the contracts of
+    ``fallenv.envs.contracts``."""
 
-    A subclass sets ``rows``, ``obs``, ``out`` and ``values`` and implements ``_step_all``,
-    ``_step_row``, ``_refresh``, ``_status_ok``, ``_time`` and ``_describe``.
-    """
-
-    action_size = 1
-    """Values per environment's action."""
-
-    def __init__(self, num_envs: int) -> None:
+    def __init__(self, config: Config, num_envs: int) -> None:
         if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        self.num_envs = int(num_envs)
-        self.rngs: list[np.random.Generator | None] = [None] * self.num_envs
-        self.values: list[dict | None] = [None] * self.num_envs
-        self._never_reset = set(range(self.num_envs))
+        self.num_envs = n = int(num_envs)
+        self.config = config
+        self.engine: Engine = type(config).spec.engine(config)
+        e = self.engine
+        self.OUT = e.outputs
+        """Indices of the step outputs (REWARD, TERMINATED, TRUNCATED, ...)."""
+        self.rows = np.zeros((n, e.row_size))
+        self.params = np.zeros((n, e.params_size))
+        self.obs = np.zeros((n, e.obs_size), dtype=np.float32)
+        self.out = np.zeros((n, e.out_size))
+        self.rngs: list[np.random.Generator | None] = [None] * n
+        self.scenarios: list[FallScenario | None] = [None] * n
+        self._never_reset = set(range(n))
+
+    @classmethod
+    def from_kwargs(cls, config: type[Config], num_envs: int, **kwargs: Any) -> FallBatch:
+        """The batch of an environment's keyword arguments (``config``: its config class)."""
+        return cls(config.from_kwargs(**kwargs), num_envs)
 
     def seed(self, seed: int | Sequence[int | None] | None) -> None:
         if seed is None:
@@ -71,6 +75,28 @@ class RowBatch:
             self.rngs[i] = seeding.np_random(None)[0]
         return self.rngs[i]
 
+    def reset_one(self, i: int, options: dict | None = None) -> None:
+        """Start environment i on a scenario drawn from its generator (``options`` applied)."""
+        self.start(i, self.engine.sample(self.rng(i), options))
+
+    def start(self, indices: int | range, scenario: FallScenario) -> None:
+        """Start environment(s) ``indices`` on ``scenario``, without drawing anything."""
+        indices = range(indices, indices + 1) if isinstance(indices, int) else indices
+        first = indices[0]
+        e = self.engine
+        e.start(scenario, self.rows[first], self.params[first])
+        e.refresh(self.rows[first], self.params[first], self.obs[first], self.out[first])
+        for i in indices:
+            self.scenarios[i] = scenario
+            self._never_reset.discard(i)
+            if i != first:
+                self.rows[i], self.params[i] = self.rows[first], self.params[first]
+                self.obs[i], self.out[i] = self.obs[first], self.out[first]
+
+    def scenario(self, i: int) -> FallScenario:
+        """The scenario environment i is running."""
+        return self.scenarios[i]
+
     def step(self, actions: np.ndarray) -> None:
         """Advance every environment one control step (see ``fallenv.envs.contracts``).
 
@@ -80,125 +106,67 @@ class RowBatch:
         """
         if self._never_reset:
             raise reset_needed(f"environments {sorted(self._never_reset)} were never reset")
-        a = actions_in_range(actions, self.num_envs, self.action_size)
+        e = self.engine
+        a = actions_in_range(actions, self.num_envs, e.action_size)
         saved = self.rows.copy()
         try:
             # One parallel launch at a time: numba's workqueue layer (a user's choice, or where
             # OpenMP is missing) aborts the process on concurrent launches from several
             # Python threads (Optuna's n_jobs, say); queued, they are safe on every layer.
             with _PARALLEL_LAUNCH:
-                self._step_all(a)
+                e.step_batch(self.rows, self.params, a, self.obs, self.out)
         except KERNEL_ERRORS:  # plain Python: the loop stopped at a row we do not know
             bad = self._first_failing(saved, a)
         else:
-            failed = np.flatnonzero(~self._status_ok(self.rows))
+            failed = np.flatnonzero(~e.rows_ok(self.rows))
             if not failed.size:
                 return
             bad = int(failed[0])
         self.rows[:] = saved
         for i in range(self.num_envs):
             self._refresh(i)
-        raise divergence(f"environment {bad}", self._time(saved[bad]), self._describe(bad))
+        raise divergence(f"environment {bad}", e.time(saved[bad]), self.scenarios[bad])
+
+    def _refresh(self, i: int) -> None:
+        self.engine.refresh(self.rows[i], self.params[i], self.obs[i], self.out[i])
 
     def _first_failing(self, saved: np.ndarray, actions: np.ndarray) -> int:
         """The first environment whose step from ``saved`` fails, stepped one by one."""
+        e = self.engine
         for i in range(self.num_envs):
             row = saved[i].copy()
+            obs, out = np.zeros(e.obs_size, np.float32), np.zeros(e.out_size)
             if not runs_cleanly(
-                lambda row=row, i=i: self._step_row(i, row, actions[i]),
-                lambda row=row: bool(self._status_ok(row[None, :])[0]),
+                lambda row=row, i=i, obs=obs, out=out: e.step(
+                    row, self.params[i], actions[i], obs, out
+                ),
+                lambda row=row: bool(e.row_ok(row)),
             ):
                 return i
         return 0
 
-
-class FallBatch(RowBatch):
-    """``num_envs`` state rows, their generators and scenarios; no autoreset policy of its own."""
-
-    OUT = tk.Out
-    """Indices of the step outputs (reward, terminated, truncated, ...)."""
-
-    def __init__(self, config: EnvConfig, num_envs: int) -> None:
-        super().__init__(num_envs)
-        self.config = config
-        self.body = config.body_record()
-        self.drive = config.drive()
-        self.task = config.task()
-        self.weight = config.body.weight
-        self.rows = np.zeros((self.num_envs, tk.ROW_SIZE))
-        self.obs = np.zeros((self.num_envs, tk.OBS_SIZE), dtype=np.float32)
-        self.out = np.zeros((self.num_envs, tk.OUT_SIZE))
-
-    @classmethod
-    def from_kwargs(cls, num_envs: int, **kwargs: object) -> FallBatch:
-        """The batch of ``ForwardFallEnv`` keyword arguments."""
-        return cls(EnvConfig.from_kwargs(**kwargs), num_envs)
-
-    def reset_one(self, i: int, options: dict | None = None) -> None:
-        self.start(i, self.config.sample_values(self.rng(i), options))
-
-    def start(self, indices: int | range, values: dict[str, float]) -> None:
-        """Start environment(s) ``indices`` on the scenario ``values`` (from
-        ``EnvConfig.sample_values`` or ``EnvConfig.values_of``), without drawing anything."""
-        indices = range(indices, indices + 1) if isinstance(indices, int) else indices
-        row = self.config.initial_task_row(values, self.drive)
-        first = indices[0]
-        tk.task_reset(self.body, self.task, row, self.obs[first], self.out[first])
-        for i in indices:
-            self.values[i] = values
-            self._never_reset.discard(i)
-            self.rows[i] = row
-            self.obs[i], self.out[i] = self.obs[first], self.out[first]
-
-    def scenario(self, i: int) -> Scenario:
-        """The ``Scenario`` environment i is running (built on demand: resets stay cheap)."""
-        return self.config.scenario(self.values[i])
-
-    def _step_all(self, a: np.ndarray) -> None:
-        tk.task_step_batch(self.body, self.drive, self.task, self.rows, a, self.obs, self.out)
-
-    def _step_row(self, i: int, row: np.ndarray, action: float) -> None:
-        obs, out = np.zeros(tk.OBS_SIZE, np.float32), np.zeros(tk.OUT_SIZE)
-        tk.task_step(self.body, self.drive, self.task, row, action, obs, out)
-
-    def _refresh(self, i: int) -> None:
-        tk.task_reset(self.body, self.task, self.rows[i], self.obs[i], self.out[i])
-
-    @staticmethod
-    def _status_ok(rows: np.ndarray) -> np.ndarray:
-        return rows[:, Field.STATUS] == STATUS_OK
-
-    @staticmethod
-    def _time(row: np.ndarray) -> float:
-        return float(row[Field.T])
-
-    def _describe(self, i: int) -> Scenario:
-        return self.scenario(i)
-
     def action_space(self) -> gym.spaces.Box:
         """One environment's action space."""
-        return action_space()
+        return self.engine.spec.action_space()
 
     def observation_space(self) -> gym.spaces.Box:
         """One environment's observation space."""
-        return observation_space()
+        return self.engine.spec.observation_space()
 
     def renderer(self, width: int, height: int) -> Renderer:
-        """A renderer of this batch's body."""
+        """A renderer of frames of this size."""
         from fallenv.render import Renderer
 
-        return Renderer(width, height, body=self.body)
+        return Renderer(width, height)
 
     def frame(self, i: int, label: str) -> Frame:
         """Environment i's current state as a ``fallenv.render.Frame``."""
-        from fallenv.render import Frame
-
-        return Frame.from_row(self.rows[i], label)
+        return self.engine.frame(self.rows[i], self.params[i], label)
 
     def info(self, i: int) -> dict:
         """The single environment's ``info`` of environment i."""
-        return info(self.rows[i], self.out[i], self.weight)
+        return self.engine.info(self.rows[i], self.out[i])
 
     def infos(self) -> dict[str, np.ndarray]:
-        """The single environment's ``info`` keys as arrays (``touchdown_time`` +inf before)."""
-        return infos(self.rows, self.out, self.weight)
+        """The single environment's ``info`` keys as arrays (event times +inf before)."""
+        return self.engine.infos(self.rows, self.out)

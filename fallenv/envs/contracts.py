@@ -12,11 +12,10 @@
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from gymnasium.error import ResetNeeded
-
-from fallenv.physics.paper.scenario import Scenario
 
 KERNEL_ERRORS = (ZeroDivisionError, OverflowError, FloatingPointError)
 """What plain Python raises where compiled kernels give inf or NaN (NUMBA_DISABLE_JIT=1)."""
@@ -66,21 +65,16 @@ def reset_needed(what: str) -> ResetNeeded:
     return ResetNeeded(f"{what}: call reset() before step()")
 
 
-def describe(scenario: Scenario | str | None) -> str:
-    """The scenario's parameters in one line (SI units); a string is its own description."""
+def describe(scenario: Any) -> str:
+    """A scenario in one line: a record's ``describe()``, a string as itself."""
     if scenario is None:
         return "no scenario"
     if isinstance(scenario, str):
         return scenario
-    g = scenario.ground
-    return (
-        f"v0={scenario.v0:g} m/s, phi0={scenario.phi0:g} rad, lam={scenario.lam:g} 1/s, "
-        f"ground_stiffness={g.ky:g} N/m, ground_damping={g.by:g} N s/m, adhesive={g.adhesive}, "
-        f"dynamics={scenario.dynamics}"
-    )
+    return scenario.describe()
 
 
-def divergence(where: str, t: float, scenario: Scenario | str | None) -> FloatingPointError:
+def divergence(where: str, t: float, scenario: Any) -> FloatingPointError:
     """The error of a step whose state became non-finite or diverged."""
     return FloatingPointError(
         f"{where}: the state became non-finite or diverged in the step from t = {t:.6f} s "

@@ -1,4 +1,9 @@
-"""Registration of the environments with Gymnasium (called once by ``import fallenv``)."""
+"""Registration of every model's environments with Gymnasium (called once by ``import fallenv``).
+
+``builtin_specs`` lists the built-in models' specifications; ``register_spec`` registers one
+more (a model of one's own: see the README's "Layout and development"). Each id gets its model's
+single and vector entry points and ``max_episode_steps`` at its model's own defaults.
+"""
 
 from __future__ import annotations
 
@@ -6,11 +11,10 @@ import warnings
 
 from gymnasium.envs.registration import register, registry
 
-from fallenv.envs.config import EnvConfig
+from fallenv.envs.spec import FallSpec
 
-V1_KWARGS = {"impact_penalty_per_speed": 4.0}
-"""What ForwardFall-v1 changes: the trunk-impact penalty grows with the impact speed (see the
-Version History of ``ForwardFallEnv``)."""
+_SPECS: dict[str, FallSpec] = {}
+"""Registered id -> its model's specification."""
 
 
 def _keep_v0_quiet() -> None:
@@ -23,30 +27,45 @@ def _keep_v0_quiet() -> None:
     )
 
 
+def register_spec(spec: FallSpec) -> None:
+    """Register every id of ``spec`` (single and vector entry points), once."""
+    single, vector = spec.entry_points
+    for env_id, kwargs in spec.ids.items():
+        _SPECS[env_id] = spec
+        if env_id not in registry:
+            register(
+                id=env_id,
+                entry_point=single,
+                vector_entry_point=vector,
+                # t_max / control_dt at the defaults; the environment truncates itself at t_max.
+                max_episode_steps=spec.default_max_episode_steps,
+                kwargs=dict(kwargs),
+            )
+
+
+def spec_of(env_id: str) -> FallSpec:
+    """The specification of a registered id (ValueError naming the registered ones)."""
+    if env_id not in _SPECS:
+        raise ValueError(f"unknown environment {env_id!r}; registered: {', '.join(_SPECS)}")
+    return _SPECS[env_id]
+
+
+def registered_ids() -> tuple[str, ...]:
+    """Every id registered through ``register_spec``, in order."""
+    return tuple(_SPECS)
+
+
+def builtin_specs() -> tuple[FallSpec, ...]:
+    """The built-in models: the paper's (ForwardFall-v0, -v1), the elbow model's
+    (ForwardFallElbow-v0). A new model's specification goes here."""
+    from fallenv.envs.elbow import SPEC as ELBOW
+    from fallenv.envs.paper import SPEC as PAPER
+
+    return PAPER, ELBOW
+
+
 def register_envs() -> None:
-    """Register ``ForwardFall-v0``, ``ForwardFall-v1`` and ``ForwardFallElbow-v0`` (single and
-    vector entry points), once."""
-    if "ForwardFall-v0" not in registry:
-        register(
-            id="ForwardFall-v0",
-            entry_point="fallenv.envs.single:ForwardFallEnv",
-            vector_entry_point="fallenv.envs.vector:ForwardFallVectorEnv",
-            # t_max / control_dt at the defaults; the environment truncates itself at t_max.
-            max_episode_steps=EnvConfig().max_episode_steps,
-        )
+    """Register every built-in model's ids."""
+    for spec in builtin_specs():
+        register_spec(spec)
     _keep_v0_quiet()
-    if "ForwardFall-v1" not in registry:
-        register(
-            id="ForwardFall-v1",
-            entry_point="fallenv.envs.single:ForwardFallEnv",
-            vector_entry_point="fallenv.envs.vector:ForwardFallVectorEnv",
-            max_episode_steps=EnvConfig().max_episode_steps,
-            kwargs=dict(V1_KWARGS),
-        )
-    if "ForwardFallElbow-v0" not in registry:
-        register(
-            id="ForwardFallElbow-v0",
-            entry_point="fallenv.envs.elbow.single:ForwardFallElbowEnv",
-            vector_entry_point="fallenv.envs.elbow.vector:ForwardFallElbowVectorEnv",
-            max_episode_steps=EnvConfig().max_episode_steps,  # the same t_max and control_dt
-        )

@@ -1,4 +1,6 @@
-"""A stable-baselines3 ``VecEnv`` over the batched simulator (no Python loop per environment).
+"""One stable-baselines3 ``VecEnv`` over the batched simulator for every model (no Python loop
+per environment): ``sb3_vec_env(env_id)`` is the class of a registered id's model,
+``ForwardFallSB3VecEnv`` and ``ForwardFallElbowSB3VecEnv`` those of the built-in models.
 
 SB3's conventions differ from Gymnasium's vector API: ``reset()`` returns observations only,
 ``step_wait`` returns ``(obs, rewards, dones, infos)`` with a list of dicts, a finished
@@ -10,19 +12,21 @@ Finished environments also get the single environment's full ``info`` (peak forc
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
+from functools import cache
+from typing import Any, ClassVar
 
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from fallenv.core.rows import flag
+from fallenv.envs.arguments import frames_per_second
 from fallenv.envs.batch import FallBatch
-from fallenv.envs.config import frames_per_second
+from fallenv.envs.spec import FallSpec
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, Renderer, check_frame_size
 
 
-class ForwardFallSB3VecEnv(VecEnv):
-    """``num_envs`` ForwardFall-v0 environments for SB3; keyword arguments as ``ForwardFallEnv``.
+class FallSB3VecEnv(VecEnv):
+    """``num_envs`` environments of one model for SB3; keyword arguments as its single env.
 
     Seeding follows SB3's ``DummyVecEnv``: ``seed=s`` seeds environment i with ``s + i``. A
     sequence of ``num_envs`` seeds seeds each environment with its own (for independent
@@ -31,8 +35,7 @@ class ForwardFallSB3VecEnv(VecEnv):
     again after building the model to keep streams of your own.
     """
 
-    batch_type = FallBatch
-    """The batched simulator behind it (its ``from_kwargs`` takes the keyword arguments)."""
+    fall_spec: ClassVar[FallSpec]
 
     def __init__(
         self,
@@ -47,7 +50,7 @@ class ForwardFallSB3VecEnv(VecEnv):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
         check_frame_size(width, height)
         self.width, self.height = int(width), int(height)
-        self.batch = self.batch_type.from_kwargs(num_envs, **kwargs)
+        self.batch = FallBatch.from_kwargs(self.fall_spec.config, num_envs, **kwargs)
         self.config = self.batch.config
         self.render_mode = render_mode
         self.metadata = {
@@ -142,3 +145,26 @@ class ForwardFallSB3VecEnv(VecEnv):
         self, wrapper_class: type, indices: int | Sequence[int] | None = None
     ) -> list[bool]:
         return [False for _ in self._get_indices(indices)]
+
+
+@cache
+def sb3_vec_env(env: str | FallSpec) -> type[FallSB3VecEnv]:
+    """The SB3 ``VecEnv`` class of a registered id's model (or of a ``FallSpec``): keyword
+    arguments as its single environment, the id's own (``ForwardFall-v1``'s reward) applied."""
+    from fallenv.envs.registration import spec_of
+
+    spec = spec_of(env) if isinstance(env, str) else env
+    extra = dict(spec.ids.get(env, {})) if isinstance(env, str) else {}
+    namespace: dict[str, Any] = {"fall_spec": spec, "__module__": __name__}
+    if extra:
+
+        def __init__(self, num_envs: int = 8, seed=None, **kwargs: Any) -> None:  # noqa: N807
+            FallSB3VecEnv.__init__(self, num_envs, seed, **{**extra, **kwargs})
+
+        namespace["__init__"] = __init__
+    name = f"{spec.name}SB3VecEnv" if not extra else f"{spec.name}SB3VecEnv_{env}"
+    return type(name, (FallSB3VecEnv,), namespace)
+
+
+ForwardFallSB3VecEnv = sb3_vec_env("ForwardFall-v0")
+ForwardFallElbowSB3VecEnv = sb3_vec_env("ForwardFallElbow-v0")

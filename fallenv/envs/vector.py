@@ -1,30 +1,33 @@
-"""``gym.make_vec("ForwardFall-v0", num_envs=N)``: a batched Gymnasium vector environment."""
+"""One Gymnasium vector environment class for every model: ``FallVectorEnv``, bound to a
+model's ``FallSpec`` by a subclass, as ``fallenv.envs.single.FallEnv`` is
+(``gym.make_vec("ForwardFall-v0", num_envs=N)`` builds the model's subclass)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from fallenv.core.rows import flag
+from fallenv.envs.arguments import frames_per_second as _fps
 from fallenv.envs.batch import FallBatch
-from fallenv.envs.config import frames_per_second as _fps
+from fallenv.envs.spec import FallSpec
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, check_frame_size
 
 
-class ForwardFallVectorEnv(VectorEnv):
-    """``num_envs`` copies of ``ForwardFallEnv`` stepped in one compiled, parallel call.
+class FallVectorEnv(VectorEnv):
+    """``num_envs`` environments of one model stepped in one compiled, parallel call.
 
-    Same arguments as ``ForwardFallEnv``. Autoreset is NEXT_STEP (Gymnasium 1.x's default): the
-    step after an episode ends resets that environment, ignores its action and returns reward 0.
-    ``infos`` holds the single environment's keys as arrays with ``_key`` masks; there
-    ``touchdown_time`` is +inf before touchdown, as in the single environment.
+    Same arguments as the model's single environment. Autoreset is NEXT_STEP (Gymnasium 1.x's
+    default): the step after an episode ends resets that environment, ignores its action and
+    returns reward 0. ``infos`` holds the single environment's keys as arrays with ``_key``
+    masks; event times are +inf before they happen, as in the single environment. Environment
+    i of a batch seeded s replays a single environment seeded s + i.
     """
 
-    batch_type = FallBatch
-    """The batched simulator behind it (its ``from_kwargs`` takes the keyword arguments)."""
+    fall_spec: ClassVar[FallSpec]
 
     metadata = {
         "render_modes": ["rgb_array"],
@@ -49,7 +52,7 @@ class ForwardFallVectorEnv(VectorEnv):
             raise ValueError(f"max_episode_steps must be None or >= 1, got {max_episode_steps!r}")
         check_frame_size(width, height)
         self.width, self.height = int(width), int(height)
-        self.batch = self.batch_type.from_kwargs(num_envs, **kwargs)
+        self.batch = FallBatch.from_kwargs(self.fall_spec.config, num_envs, **kwargs)
         self.config = self.batch.config
         self.metadata = {**self.metadata, "render_fps": _fps(self.config.control_dt)}
         self.num_envs = self.batch.num_envs

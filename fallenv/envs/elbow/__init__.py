@@ -1,16 +1,24 @@
-"""``ForwardFallElbow-v0``: the elbow model (``fallenv.physics.elbow``) as a fall-arrest task.
+"""``ForwardFallElbow-v0``: the elbow model (``fallenv.physics.elbow``) as an environment.
 
-- ``task``: task fields, observation, reward and termination kernels, the composed step
-- ``config``: the environment's arguments, the model they build, per-reset sampling
-- ``batch``: many task rows stepped together (the engine of the vector front ends)
-- ``info``, ``spaces``: what every front end returns, defined once
-- ``single``: ``ForwardFallElbowEnv`` (``gym.make("ForwardFallElbow-v0")``)
-- ``vector``: ``ForwardFallElbowVectorEnv`` (``gym.make_vec``)
-- ``sb3``: ``ForwardFallElbowSB3VecEnv`` (imports stable-baselines3 on use)
+- ``task``: the task's fields, observation, reward and termination kernels
+- ``spec``: the arguments and the model they build, the scenario record, the engine, the info
+  keys, the docstring, and the front-end classes bound to them
 """
 
-from fallenv.envs.elbow.config import ElbowEnvConfig
-from fallenv.envs.elbow.single import ForwardFallElbowEnv
-from fallenv.envs.elbow.vector import ForwardFallElbowVectorEnv
+from fallenv.envs.elbow.spec import (
+    RESET_OPTIONS,
+    SPEC,
+    ElbowEnvConfig,
+    ForwardFallElbowEnv,
+    ForwardFallElbowScenario,
+    ForwardFallElbowVectorEnv,
+)
 
-__all__ = ["ElbowEnvConfig", "ForwardFallElbowEnv", "ForwardFallElbowVectorEnv"]
+__all__ = [
+    "RESET_OPTIONS",
+    "SPEC",
+    "ElbowEnvConfig",
+    "ForwardFallElbowEnv",
+    "ForwardFallElbowScenario",
+    "ForwardFallElbowVectorEnv",
+]

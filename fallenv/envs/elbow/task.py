@@ -19,6 +19,7 @@ import numpy as np
 
 from fallenv.core.jit import kernel, parallel_kernel, prange
 from fallenv.core.rows import as_flag, flag, layout
+from fallenv.envs.observation import Observation, observation_bounds
 from fallenv.physics.elbow.integrator import EV_CHEST, EV_HAND, EV_HEAD, _advance, is_on
 from fallenv.physics.elbow.kinematics import (
     absolute_rates,
@@ -44,34 +45,31 @@ TaskField = layout("ElbowTaskField", ELBOW_FIELDS, HISTORY_FIELDS, TASK_FIELDS)
 
 ROW_SIZE = len(TaskField)
 
-OBS_NAMES = (
-    "cos_phi1",
-    "sin_phi1",
-    "cos_phi2",
-    "sin_phi2",
-    "phi3",
-    "dphi1",
-    "dphi2",
-    "dphi3",
-    "act_shoulder_flexion",
-    "act_shoulder_extension",
-    "act_elbow_flexion",
-    "act_elbow_extension",
-    "hand_y",
-    "hand_dy",
-    "hand_contact",
-    "chest_y",
-    "trunk_contact",
-    "time_fraction",
-    "peak_body_weights",
+OBSERVATIONS = (
+    Observation("cos_phi1", "body 1's angle from the ground (standing: pi/2), cos", "-", -1, 1),
+    Observation("sin_phi1", "body 1's angle from the ground, sin", "-", -1, 1),
+    Observation("cos_phi2", "shoulder angle, body 1 to the upper arms, cos", "-", -1, 1),
+    Observation("sin_phi2", "shoulder angle, sin", "-", -1, 1),
+    Observation("phi3", "elbow flexion (straight: 0)", "rad", -1, 3),
+    Observation("dphi1", "body 1's angular velocity", "rad/s", -40, 40),
+    Observation("dphi2", "shoulder angular velocity", "rad/s", -80, 80),
+    Observation("dphi3", "elbow angular velocity", "rad/s", -80, 80),
+    Observation("act_shoulder_flexion", "activation of the shoulder flexors", "-", 0, 1),
+    Observation("act_shoulder_extension", "activation of the shoulder extensors", "-", 0, 1),
+    Observation("act_elbow_flexion", "activation of the elbow flexors", "-", 0, 1),
+    Observation("act_elbow_extension", "activation of the elbow extensors", "-", 0, 1),
+    Observation("hand_y", "hand (wrist) height", "m", -1, 2.5),
+    Observation("hand_dy", "hand vertical velocity", "m/s", -20, 20),
+    Observation("hand_contact", "1 while the hands are on the floor", "-", 0, 1),
+    Observation("chest_y", "height of the lower of chest and face", "m", -1, 2.5),
+    Observation("trunk_contact", "1 while chest or face is on the floor", "-", 0, 1),
+    Observation("time_fraction", "t / t_max", "-", 0, 1),
+    Observation("peak_body_weights", "running peak of the hands' F_y / body weight", "-", 0, 50),
 )
-OBS_HIGH = np.array(
-    [1, 1, 1, 1, 3, 40, 80, 80, 1, 1, 1, 1, 2.5, 20, 1, 2.5, 1, 1, 50], dtype=np.float32
-)
-OBS_LOW = np.array(
-    [-1, -1, -1, -1, -1, -40, -80, -80, 0, 0, 0, 0, -1, -20, 0, -1, 0, 0, 0], dtype=np.float32
-)
-OBS_SIZE = len(OBS_NAMES)
+"""The observation (float32), each value clipped into its bounds."""
+OBS_NAMES = tuple(o.name for o in OBSERVATIONS)
+OBS_LOW, OBS_HIGH = observation_bounds(OBSERVATIONS)
+OBS_SIZE = len(OBSERVATIONS)
 
 OUTPUTS = ("reward", "reward_peak", "reward_impact", "reward_effort", "terminated", "truncated")
 OUTPUTS += ("status", "hand_x", "hand_y", "elbow_x", "elbow_y")
@@ -81,7 +79,9 @@ OUT_SIZE = len(Out)
 
 
 class Task(NamedTuple):
-    """Constants of the task (SI units; see ``ForwardFallElbowEnv`` for their meaning)."""
+    """Constants of the task: the environment's arguments of these names (SI units; see
+    ``ForwardFallElbowEnv`` for their meaning), ``n_sub``, ``body_weight`` and
+    ``failed_speed`` (DeGoede & Ashton-Miller's 0.5 m/s)."""
 
     control_dt: float
     physics_dt: float
@@ -92,8 +92,9 @@ class Task(NamedTuple):
     failed_speed: float
     effort_cost_weight: float
     arrest_hold: float
+    arrest_body_rate: float
     arrest_rate: float
-    locked: bool
+    elbow_locked: bool
 
 
 @kernel
@@ -184,7 +185,7 @@ def update_task_state(task: Task, row: np.ndarray, impact_before: bool) -> float
     rate = task.arrest_rate
     at_rest = (
         supported
-        and abs(row[TaskField.DPHI1]) < rate
+        and abs(row[TaskField.DPHI1]) < task.arrest_body_rate
         and abs(row[TaskField.DPHI2]) < rate
         and abs(row[TaskField.DPHI3]) < rate
         and not flag(row[TaskField.FAILED_ARREST])
@@ -242,13 +243,13 @@ def task_step(
 
     ``params``: the model's ``ElbowModelParameters.vector()`` (its ground patched per episode).
     """
-    a1 = 0.0 if task.locked else a1
+    a1 = 0.0 if task.elbow_locked else a1
     row[TaskField.LAST_SHOULDER], row[TaskField.LAST_ELBOW] = a0, a1
     prev_peak = row[TaskField.PEAK_HAND_FY]
     if np.isnan(prev_peak):
         prev_peak = 0.0
     impact_before = not np.isnan(row[TaskField.TRUNK_IMPACT_TIME])
-    controls = np.array(excitations(a0, a1, task.locked))
+    controls = np.array(excitations(a0, a1, task.elbow_locked))
     out[Out.STATUS] = _advance(unpack(params), row, controls, task.physics_dt, task.n_sub)
     speed = update_task_state(task, row, impact_before)
     reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, a0, a1, speed)

@@ -15,14 +15,14 @@ from fallenv.physics.paper.integrator import Drive, refresh_loads
 from fallenv.physics.paper.parameters import (
     DYNAMICS,
     PAPER,
-    Body,
     BodyParameters,
+    Ground,
     GroundParameters,
     Model,
     model,
 )
 from fallenv.physics.paper.shoulder import RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
-from fallenv.physics.paper.state import new_row
+from fallenv.physics.paper.state import ROW_SIZE, new_row
 
 SCENARIO_LIMITS: dict[str, tuple[float, float, bool]] = {
     # name: (low, high, low_open); the same for fallenv.simulate and the environments.
@@ -38,10 +38,6 @@ the model means little and its results are not verified: v0 = 5 m/s (a run) alre
 phi1'(0) = -34 rad/s through (26); lam = 100 1/s raises the arms within 10 ms; k and b are 60
 and 100 times the paper's ground. Every accepted setting agrees with the adaptive reference
 (tests/test_stability.py)."""
-
-MAX_DT = 0.005
-"""s, the longest fixed step accepted: touchdown, lift-off and the spring-dampers are resolved
-inside a step whatever its length, the free fall between them is not."""
 
 
 def check_scenario_value(name: str, value: float) -> float:
@@ -141,53 +137,48 @@ def torque_drive_spec(
 
 
 def initial_row(scenario: Scenario, drive: Drive, *, lean: float = 0.0) -> np.ndarray:
-    """The state row at t = 0: phi1 = pi/2 - lean, phi1' from (26), arms along the body.
-
-    In the prescribed drive phi2'(0) = phi0 lam, as (20) implies; in the torque drive the arm
-    starts at rest.
-    """
-    g = scenario.ground
-    return initial_state_row(
-        scenario.body.record(), scenario.body, drive, scenario.v0, scenario.phi0, scenario.lam,
-        g.kx, g.ky, g.bx, g.by, g.adhesive, scenario.dynamics == "consistent", lean,
+    """The state row at t = 0 of a scenario (``fill_initial_row``)."""
+    row = np.empty(ROW_SIZE)
+    fill_initial_row(
+        row, scenario.body, drive, v0=scenario.v0, phi0=scenario.phi0, lam=scenario.lam,
+        ground=scenario.ground.record(), consistent=scenario.dynamics == "consistent", lean=lean,
     )  # fmt: skip
+    return row
 
 
-def initial_state_row(
-    b: Body,
+def fill_initial_row(
+    row: np.ndarray,
     body: BodyParameters,
     drive: Drive,
+    *,
     v0: float,
     phi0: float,
     lam: float,
-    kx: float,
-    ky: float,
-    bx: float,
-    by: float,
-    adhesive: bool,
+    ground: Ground,
     consistent: bool,
     lean: float,
-    size: int | None = None,
-) -> np.ndarray:
-    """``initial_row`` from plain numbers (the environments' reset path; no validation).
-
-    ``size`` makes the row longer (zeros after the physics fields: the task layer's fields).
+) -> None:
+    """Write the state at t = 0 into ``row``: phi1 = pi/2 - lean (rad), phi1' from (26) for v0
+    (m/s), arms along the body, the scenario's ground and equations, the loads; no validation
+    (the environments' reset path). In the prescribed drive phi2'(0) = phi0 lam, as (20)
+    implies; in the torque drive the arm starts at rest. A row longer than ``ROW_SIZE`` (a
+    task's) has its further fields zeroed.
     """
+    b = body.record()
     values = {
         "phi1": INITIAL_PHI1 - lean,
         "dphi1": initial_dphi1(v0, body),
         "phi2": 0.0,
         "dphi2": phi0 * lam if drive.prescribed else 0.0,
-        "kx": kx,
-        "ky": ky,
-        "bx": bx,
-        "by": by,
-        "adhesive": float(adhesive),
+        "kx": ground.kx,
+        "ky": ground.ky,
+        "bx": ground.bx,
+        "by": ground.by,
+        "adhesive": float(ground.adhesive),
         "consistent": float(consistent),
         "phi0": phi0,
         "lam": lam,
         "x0": paper_anchor(b, phi0),
     }
-    row = new_row(size, **values) if size is not None else new_row(**values)
+    row[:] = new_row(len(row), **values)
     refresh_loads(b, drive, row, 0.0)
-    return row

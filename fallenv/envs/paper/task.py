@@ -1,10 +1,11 @@
-"""The fall-arrest task on top of the physics: observation, reward and termination kernels.
+"""ForwardFall-v0's task on the paper's model: observation, reward and termination kernels.
 
-No Gymnasium here. A task row is the physics row (``fallenv.physics.paper.state``) followed by
-``TASK_FIELDS``. As in dm_control's ``Task`` and Gymnasium's functional environments, the task is
-asked separately for the observation, the reward and the termination; ``task_step`` composes
-them around one ``advance`` of the physics. The single and the batched environments both call
-these kernels, so they agree step for step by construction.
+No Gymnasium here (the observation table is plain data). A task row is the physics row
+(``fallenv.physics.paper.state``) followed by ``TASK_FIELDS``. As in dm_control's ``Task`` and
+Gymnasium's functional environments, the task is asked separately for the observation, the
+reward and the termination; ``task_step`` composes them around one ``advance`` of the physics.
+The single and the batched environments both call these kernels, so they agree step for step by
+construction.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import numpy as np
 
 from fallenv.core.jit import kernel, parallel_kernel, prange
 from fallenv.core.rows import as_flag, flag, layout
+from fallenv.envs.observation import Observation, observation_bounds
 from fallenv.physics.paper.integrator import Drive, advance
 from fallenv.physics.paper.kinematics import hand_position, hand_velocity
 from fallenv.physics.paper.parameters import Body
@@ -34,26 +36,28 @@ TaskField = layout("TaskField", PHYSICS_FIELDS, TASK_FIELDS)
 
 ROW_SIZE = len(TaskField)
 
-# Observation layout (float32), each value clipped into [OBS_LOW, OBS_HIGH].
-OBS_NAMES = (
-    "cos_phi1",
-    "sin_phi1",
-    "cos_phi2",
-    "sin_phi2",
-    "dphi1",
-    "dphi2",
-    "hand_y",
-    "hand_dy",
-    "contact",
-    "anchor_offset",
-    "time_fraction",
-    "peak_body_weights",
+OBSERVATIONS = (
+    Observation("cos_phi1", "body 1's angle from the ground (standing: pi/2), cos", "-", -1, 1),
+    Observation("sin_phi1", "body 1's angle from the ground, sin", "-", -1, 1),
+    Observation("cos_phi2", "shoulder angle, body 1 to the arms (hanging: 0), cos", "-", -1, 1),
+    Observation("sin_phi2", "shoulder angle, sin", "-", -1, 1),
+    Observation("dphi1", "body 1's angular velocity", "rad/s", -40, 40),
+    Observation("dphi2", "shoulder angular velocity", "rad/s", -80, 80),
+    Observation("hand_y", "hand height (negative: ground compressed)", "m", -1, 2.5),
+    Observation("hand_dy", "hand vertical velocity", "m/s", -20, 20),
+    Observation("contact", "1 while the hand is on the ground", "-", 0, 1),
+    Observation(
+        "anchor_offset", "hand x minus the anchor x0 of (22), 0 off the ground", "m", -1, 1
+    ),
+    Observation("time_fraction", "t / t_max", "-", 0, 1),
+    Observation("peak_body_weights", "running peak of F_y / body weight", "-", 0, 50),
 )
-OBS_HIGH = np.array([1, 1, 1, 1, 40, 80, 2.5, 20, 1, 1, 1, 50], dtype=np.float32)
-OBS_LOW = np.array([-1, -1, -1, -1, -40, -80, -1, -20, 0, -1, 0, 0], dtype=np.float32)
-OBS_SIZE = len(OBS_NAMES)
+"""The observation (float32), each value clipped into its bounds."""
+OBS_NAMES = tuple(o.name for o in OBSERVATIONS)
+OBS_LOW, OBS_HIGH = observation_bounds(OBSERVATIONS)
+OBS_SIZE = len(OBSERVATIONS)
 
-OUTPUTS = ("reward", "reward_peak", "reward_impact", "reward_torque", "terminated", "truncated")
+OUTPUTS = ("reward", "reward_peak", "reward_impact", "reward_effort", "terminated", "truncated")
 OUTPUTS += ("status", "hand_x", "hand_y")
 """Per-step outputs of ``task_step``, one float each (the hand's position, m, is read out here
 so that the front ends need not call a kernel per environment)."""
@@ -67,7 +71,8 @@ impacts slower than it cost only ``impact_penalty``, also with ``impact_penalty_
 
 
 class Task(NamedTuple):
-    """Constants of the task (SI units; see ``ForwardFallEnv`` for their meaning)."""
+    """Constants of the task: the environment's arguments of these names (SI units; see
+    ``ForwardFallEnv`` for their meaning), ``n_sub`` and ``body_weight``."""
 
     max_torque: float
     control_dt: float
@@ -76,14 +81,14 @@ class Task(NamedTuple):
     t_max: float
     body_weight: float
     impact_penalty: float
-    torque_cost_weight: float
+    effort_cost_weight: float
     trunk_clearance: float
     arrest_hold: float
-    arrest_dphi1: float
-    arrest_dphi2: float
-    impact_penalty_per_speed: float = 0.0
+    arrest_body_rate: float
+    arrest_rate: float
+    impact_penalty_per_speed: float
     """body weights per m/s of trunk impact speed above ``FAILED_ARREST_SPEED`` (0: v0's flat
-    penalty). Last, with a default, so that a Task built without it means ForwardFall-v0."""
+    penalty)."""
 
 
 @kernel
@@ -201,8 +206,8 @@ def update_task_state(body: Body, task: Task, row: np.ndarray) -> bool:
         row[TaskField.TRUNK_IMPACT] = 1.0
     at_rest = (
         in_contact(row)
-        and abs(row[TaskField.DPHI1]) < task.arrest_dphi1
-        and abs(row[TaskField.DPHI2]) < task.arrest_dphi2
+        and abs(row[TaskField.DPHI1]) < task.arrest_body_rate
+        and abs(row[TaskField.DPHI2]) < task.arrest_rate
         and not impact
     )
     timer = row[TaskField.ARREST_TIMER] + task.control_dt if at_rest else 0.0
@@ -216,17 +221,17 @@ def update_task_state(body: Body, task: Task, row: np.ndarray) -> bool:
 def reward(
     task: Task, prescribed: bool, row: np.ndarray, prev_peak: float, action: float, impact: bool
 ) -> tuple[float, float, float]:
-    """(reward_peak, reward_impact, reward_torque) of the step that led to ``row``.
+    """(reward_peak, reward_impact, reward_effort) of the step that led to ``row``.
 
     reward_peak = -(increase of the running peak of F_y) / W; the impact penalty
-    (``impact_penalty``, growing with the impact speed in ForwardFall-v1) and the torque cost
+    (``impact_penalty``, growing with the impact speed in ForwardFall-v1) and the effort cost
     apply in action mode only (with the prescribed arm the action is ignored).
     """
     reward_peak = -(row[TaskField.PEAK_FY] - prev_peak) / task.body_weight
     if prescribed:
         return reward_peak, 0.0, 0.0
     reward_impact = -impact_penalty(task, row[TaskField.TRUNK_IMPACT_SPEED]) if impact else 0.0
-    return reward_peak, reward_impact, -task.torque_cost_weight * action * action
+    return reward_peak, reward_impact, -task.effort_cost_weight * action * action
 
 
 @kernel
@@ -255,14 +260,14 @@ def task_step(
     out[Out.STATUS] = advance(body, drive, row, torque, task.physics_dt, task.n_sub)
     note_trunk_impact(body, task, row, t0, phi1_0, dphi1_0)
     impact = update_task_state(body, task, row)
-    reward_peak, reward_impact, reward_torque = reward(
+    reward_peak, reward_impact, reward_effort = reward(
         task, drive.prescribed, row, prev_peak, action, impact
     )
     terminated, truncated = termination(task, drive.prescribed, row, impact)
     out[Out.REWARD_PEAK] = reward_peak
     out[Out.REWARD_IMPACT] = reward_impact
-    out[Out.REWARD_TORQUE] = reward_torque
-    out[Out.REWARD] = reward_peak + reward_impact + reward_torque
+    out[Out.REWARD_EFFORT] = reward_effort
+    out[Out.REWARD] = reward_peak + reward_impact + reward_effort
     out[Out.TERMINATED] = as_flag(terminated)
     out[Out.TRUNCATED] = as_flag(truncated)
     out[Out.HAND_X], out[Out.HAND_Y] = hand_position(body, row[TaskField.PHI1], row[TaskField.PHI2])

@@ -1,0 +1,38 @@
+"""One environment's observation vector, defined once: each value's name, meaning, unit and
+bounds. The task's kernels clip into the bounds, the observation space is built from them and
+the docstring's Observation Space table is generated from them."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Observation:
+    """One value of the observation vector (float32, clipped into [low, high])."""
+
+    name: str
+    meaning: str
+    unit: str
+    low: float
+    high: float
+
+
+def observation_bounds(
+    observations: Sequence[Observation],
+) -> tuple[np.ndarray, np.ndarray]:
+    """(low, high) float32 arrays of an observation table (the kernels clip into them)."""
+    low = np.array([o.low for o in observations], dtype=np.float32)
+    high = np.array([o.high for o in observations], dtype=np.float32)
+    return low, high
+
+
+def observations_table(observations: Sequence[Observation]) -> str:
+    """The docstring's Observation Space table (Markdown), one row per value."""
+    rows = ["| # | name | meaning | unit | low | high |", "|---|---|---|---|---|---|"]
+    for i, o in enumerate(observations):
+        rows.append(f"| {i} | {o.name} | {o.meaning} | {o.unit} | {o.low:g} | {o.high:g} |")
+    return "\n".join(rows)
