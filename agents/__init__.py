@@ -1,9 +1,10 @@
 """Fall-arrest policies behind one interface: ``reset(env)`` then ``act(obs)`` each step.
 
 ``AGENTS`` is the registry: a name and where its factory lives. Adding an agent is a file in
-``agents/`` and one line here; ``make``, ``train/evaluate.py`` and the tests iterate the registry.
+``agents/`` and one line here; ``make``, the evaluation and the tests iterate the registry.
 Factories take keyword arguments; those an agent cannot do without are listed in its
-``requires`` (``ppo`` needs ``run=``, a run folder of ``train/ppo.py``).
+``requires`` (``ppo`` needs ``run=``, a run folder of ``train/ppo.py``), and the environments it
+can play in its ``envs`` (registered ids; None: any), which ``supports`` reads.
 """
 
 from __future__ import annotations
@@ -36,9 +37,20 @@ def requires(name: str) -> tuple[str, ...]:
     return tuple(getattr(factory(name), "requires", ()))
 
 
+def supports(name: str, env_id: str) -> bool:
+    """Whether the agent ``name`` can play the environment ``env_id``."""
+    envs = getattr(factory(name), "envs", None)
+    return envs is None or env_id in envs
+
+
+def available(env_id: str) -> tuple[str, ...]:
+    """The agents that can play ``env_id``, in the registry's order."""
+    return tuple(name for name in AGENTS if supports(name, env_id))
+
+
 def make(name: str, /, **kwargs: Any) -> Policy:
     """The policy called ``name``; keyword arguments go to its factory."""
     return factory(name)(**kwargs)
 
 
-__all__ = ["AGENTS", "Policy", "factory", "make", "requires"]
+__all__ = ["AGENTS", "Policy", "available", "factory", "make", "requires", "supports"]

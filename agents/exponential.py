@@ -19,6 +19,7 @@ from typing import Any
 
 import numpy as np
 
+from agents.base import PAPER_IDS
 from fallenv.envs import ForwardFallEnv
 from fallenv.physics.paper.arm_profile import exponential_profile, phi0_from_arm_angle
 from fallenv.physics.paper.dynamics import prescribed_drive
@@ -42,6 +43,8 @@ class ExponentialPolicy:
         kd: 1/s, derivative gain (critically damped with ``kp``).
         name: the policy's name in tables.
     """
+
+    envs = PAPER_IDS
 
     def __init__(
         self,
@@ -96,6 +99,9 @@ def tuned(path: str | Path | None = None, **kwargs: Any) -> ExponentialPolicy:
     ``train/tune_exponential.py``), or from ``path``."""
     params = tuned_parameters(TUNED_FILE if path is None else path)
     return ExponentialPolicy(**{**params, **kwargs, "name": "exponential_tuned"})
+
+
+tuned.envs = PAPER_IDS
 
 
 TUNED_FILE = Path(__file__).resolve().parent.parent / "configs" / "exponential_tuned.yaml"

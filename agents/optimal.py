@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from agents.base import PAPER_IDS
 from fallenv.core.rows import flag
 from fallenv.envs import ForwardFallEnv
 from fallenv.envs.batch import FallBatch
@@ -181,7 +182,7 @@ def optimise(
     n_s, n_c = len(scenarios), cem.population
     n_elite = max(2, round(cem.elite_fraction * n_c))
     fine_times = step_times(config)
-    warm_plans = [[_as_played(as_step_plan(a, config)) for a in w] for w in warm]
+    warm_plans = [[as_played(as_step_plan(a, config)) for a in w] for w in warm]
     n_starts = len(WARM_STARTS) + max(len(w) for w in warm_plans)
     starts = np.stack(
         [
@@ -201,7 +202,7 @@ def optimise(
     for _ in range(cem.iterations):
         cand = mean[:, None, :] + std[:, None, :] * rng.standard_normal((n_s, n_c, cem.n_knots))
         cand[:, 0] = best  # the best so far is always among the candidates
-        cand = _as_played(cand)
+        cand = as_played(cand)
         order = _keep_best(cand, episode_returns(config, scenarios, cand, knot_times), best,
                            best_return)  # fmt: skip
         elite = np.take_along_axis(cand, order[:, :n_elite, None], axis=1)
@@ -225,7 +226,7 @@ def _keep_best(
     return order
 
 
-def _as_played(actions: np.ndarray) -> np.ndarray:
+def as_played(actions: np.ndarray) -> np.ndarray:
     """Actions clipped into [-1, 1] and rounded to float32, the type the policy hands the
     environment, so a plan's return is the return of playing it."""
     return np.clip(actions, -1.0, 1.0).astype(np.float32).astype(np.float64)
@@ -268,7 +269,7 @@ def _refine(
     for _ in range(cem.fine_iterations):
         z = rng.standard_normal((n_s, n_c, cem.n_knots)) * std[:, None, :]
         noise = np.stack([[np.interp(times, noise_times, zz) for zz in zs] for zs in z])
-        cand = _as_played(mean[:, None, :] + noise)
+        cand = as_played(mean[:, None, :] + noise)
         cand[:, 0] = best
         order = _keep_best(cand, episode_returns(config, scenarios, cand, times), best,
                            best_return)  # fmt: skip
@@ -287,6 +288,7 @@ class OptimalPolicy:
     """
 
     name = "optimal"
+    envs = PAPER_IDS
 
     def __init__(self, cem: CEMConfig | None = None, **cem_kwargs) -> None:
         self.cem = cem or CEMConfig(**cem_kwargs)

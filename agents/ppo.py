@@ -1,11 +1,13 @@
-"""``ppo``: a policy trained by ``train/ppo.py``, loaded from its run folder.
+"""``ppo``: a policy trained by ``train/ppo.py``, loaded from its run folder, for the
+environment it was trained on (any registered one).
 
 A run folder holds ``model.zip`` and ``vecnormalize.pkl`` (final), ``best/`` (best by periodic
 evaluation) and ``checkpoints/``. The observation is normalised with the saved statistics, frozen,
 and the action is the policy's deterministic one. A policy trained with ``frame_stack`` n sees
 the last n normalised observations, oldest first, zeros before the episode's first (as SB3's
-VecFrameStack gives them); n is read from the model's observation space. The model's training
-schedules are not unpickled (inference needs none), so models of any version of
+VecFrameStack gives them); n is the model's observation size over one observation's (the
+statistics', which are of single observations, or the environment's at ``reset``). The model's
+training schedules are not unpickled (inference needs none), so models of any version of
 ``train/ppo.py`` load, also those that pickled a schedule class of the project's scripts.
 """
 
@@ -16,8 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fallenv.envs import ForwardFallEnv
-from fallenv.envs.paper.task import OBS_SIZE
+from fallenv.envs.single import FallEnv
 
 
 def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:
@@ -44,6 +45,7 @@ class PPOPolicy:
     """Deterministic actions of a trained PPO model with its frozen normalisation."""
 
     requires = ("run",)
+    envs = None
 
     def __init__(self, run: str | Path, which: str = "final", name: str = "ppo") -> None:
         from stable_baselines3 import PPO
@@ -57,13 +59,20 @@ class PPOPolicy:
         self._obs_rms = vecnorm.obs_rms if vecnorm.norm_obs else None
         self._clip = float(vecnorm.clip_obs)
         self._eps = float(vecnorm.epsilon)
-        size = int(self.model.observation_space.shape[-1])
-        if size % OBS_SIZE:
+        self._size = int(self.model.observation_space.shape[-1])
+        frame = self._size if self._obs_rms is None else int(np.size(self._obs_rms.mean))
+        self._frames(frame)
+
+    def _frames(self, frame: int) -> None:
+        """Stack ``frame``-value observations (ValueError if the model's are not frames)."""
+        if frame < 1 or self._size % frame:
             raise ValueError(
-                f"{model_path}: observations of {size} values, not frames of {OBS_SIZE}"
+                f"{self.run}: the model's observations of {self._size} values are not frames "
+                f"of {frame}"
             )
-        self.frame_stack = size // OBS_SIZE
-        self._stack = np.zeros(size, dtype=np.float32)
+        self.frame = frame
+        self.frame_stack = self._size // frame
+        self._stack = np.zeros(self._size, dtype=np.float32)
 
     def normalise(self, obs: np.ndarray) -> np.ndarray:
         if self._obs_rms is None:
@@ -72,12 +81,15 @@ class PPOPolicy:
         z = (np.asarray(obs, dtype=np.float64) - rms.mean) / np.sqrt(rms.var + self._eps)
         return np.clip(z, -self._clip, self._clip).astype(np.float32)
 
-    def reset(self, env: ForwardFallEnv) -> None:
+    def reset(self, env: FallEnv | None) -> None:
+        if env is not None and env.observation_space.shape[0] != self.frame:
+            self._frames(env.observation_space.shape[0])
         self._stack[:] = 0.0
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        frame = self.normalise(obs)
-        self._stack[:-OBS_SIZE] = self._stack[OBS_SIZE:]
-        self._stack[-OBS_SIZE:] = frame
+        frame, n = self.normalise(obs), self.frame
+        self._stack[:-n] = self._stack[n:]
+        self._stack[-n:] = frame
         action, _ = self.model.predict(self._stack, deterministic=True)
-        return np.clip(np.asarray(action, dtype=np.float32).reshape(1), -1.0, 1.0)
+        shape = self.model.action_space.shape
+        return np.clip(np.asarray(action, dtype=np.float32).reshape(shape), -1.0, 1.0)

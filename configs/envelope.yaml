@@ -11,8 +11,8 @@
 
 # rl-zoo3's section: only keys rl-zoo3 knows, the rest go to stable_baselines3.PPO.
 ForwardFall-v0:
-  n_timesteps: 10000000      # environment steps (all envs together); ~7k steps/s on 2 free cores
-  n_envs: 32                 # parallel simulations (train/ppo.py: one ForwardFallSB3VecEnv)
+  n_timesteps: 10000000      # environment steps (all envs together)
+  n_envs: 32                 # parallel simulations (train/ppo.py: one batched SB3 VecEnv)
   policy: MlpPolicy
   normalize: true            # VecNormalize on observations and rewards (stats saved beside the model)
   frame_stack: 4             # the last 4 observations (SB3's VecFrameStack outside VecNormalize)

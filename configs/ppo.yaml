@@ -1,16 +1,17 @@
-# PPO on ForwardFall-v0. Read by train/ppo.py (every value type- and range-checked on load) and,
-# as it is, by rl-baselines3-zoo:
+# PPO, one section per environment id (rl-baselines3-zoo's layout). Read by train/ppo.py (every
+# value type- and range-checked on load; --env picks a section, the first by default) and, as it
+# is, by rl-baselines3-zoo:
 #   python -m rl_zoo3.train --algo ppo --env ForwardFall-v0 --gym-packages fallenv \
 #       --conf-file configs/ppo.yaml
 # Write floats as 3.0e-4, not 3e-4: YAML reads that as a string.
 
-# rl-zoo3's section: only keys rl-zoo3 knows, the rest go to stable_baselines3.PPO.
-ForwardFall-v0:
-  n_timesteps: 7000000       # environment steps (all envs together); ~11k steps/s on 2 free cores
-  n_envs: 32                 # parallel simulations (train/ppo.py: one ForwardFallSB3VecEnv)
+# rl-zoo3's sections: only keys rl-zoo3 knows, the rest go to stable_baselines3.PPO.
+ForwardFall-v0: &forward_fall   # the main job
+  n_timesteps: 7000000       # environment steps (all envs together)
+  n_envs: 32                 # parallel simulations (train/ppo.py: one batched SB3 VecEnv)
   policy: MlpPolicy
   normalize: true            # VecNormalize on observations and rewards (stats saved beside the model)
-  # training distribution (documented in train/ppo.py and the README)
+  # training distribution (documented in the README)
   env_kwargs:
     mode: action
     v0: [0.0, 1.0]                        # m/s, uniform
@@ -19,7 +20,7 @@ ForwardFall-v0:
     max_torque: 150.0                     # N m, both arms
   n_steps: 256
   batch_size: 1024
-  n_epochs: 5                 # 10: about 8k steps/s instead of 11k, no better held-out result (README)
+  n_epochs: 5                 # 10 trained slower for no better held-out result (README)
   learning_rate: lin_1.0e-3   # rl-zoo3 style: 1e-3 decaying linearly to 0 over n_timesteps
   gamma: 0.99
   gae_lambda: 0.95
@@ -33,9 +34,18 @@ ForwardFall-v0:
     net_arch: [64, 64]
     log_std_init: -2.0
 
-# This project's own settings: rl-zoo3 ignores this section (it would pass these to PPO).
+ForwardFall-v1:               # v0's settings; the id's reward grows with the trunk's impact speed
+  <<: *forward_fall
+
+ForwardFallElbow-v0:          # v0's PPO settings on the elbow model, its default body and floor
+  <<: *forward_fall
+  env_kwargs:
+    v0: [0.0, 1.0]                        # m/s, uniform
+
+# This project's own settings, shared by the sections: rl-zoo3 ignores this section (it would
+# pass these to PPO).
 fallenv:
-  torch_threads: 1           # 1 vs torch default 2: same speed here (see train/ppo.py)
+  torch_threads: 1           # 1 vs torch's default 2: the same speed here (README)
   eval_freq: 100000          # steps between evaluations on the separate eval envs
   n_eval_episodes: 48
   checkpoint_freq: 500000    # steps between checkpoints (model + VecNormalize)

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import csv
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from train import acceptance  # noqa: E402
+from train import acceptance
 
 COLUMNS = ("agent", "scenario", "cell", "peak_force_y", "arrested", "trunk_impact",
            "trunk_impact_speed")  # fmt: skip
@@ -42,6 +40,7 @@ def _falls(ppo_factor: dict[str, float], n: int = 40) -> list[tuple]:
     return rows
 
 
+@pytest.mark.slow
 def test_a_seed_that_meets_every_threshold_passes(tmp_path):
     path = _write(tmp_path / "e.csv", _falls({"ppo[0]": 1.02, "ppo[1]": 1.05}))
     assert acceptance.main([str(path)]) == 0
@@ -49,6 +48,7 @@ def test_a_seed_that_meets_every_threshold_passes(tmp_path):
     assert "ppo[0]" in text and "Pooled over 2 runs" in text and "**no**" not in text
 
 
+@pytest.mark.slow
 def test_one_bad_seed_fails_on_its_own_numbers(tmp_path):
     # ppo[1] is 20 % worse than the optimum: its own median ratio breaks 1.10 (and 0.85 vs
     # the exponential profile: 960/1000), while ppo[0] still passes.

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.optimal import _as_played, episode_returns, step_times
+from agents.optimal import as_played, episode_returns, step_times
 from fallenv.envs import ForwardFallEnv
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
@@ -21,7 +21,7 @@ def _plans(n: int, seed: int = 0) -> np.ndarray:
     rng = np.random.default_rng(seed)
     times = step_times(CONFIG)
     knots = np.linspace(0.0, times[-1], 8)
-    return _as_played(np.stack([np.interp(times, knots, rng.uniform(-0.6, 0.8, 8))
+    return as_played(np.stack([np.interp(times, knots, rng.uniform(-0.6, 0.8, 8))
                                 for _ in range(n)]))  # fmt: skip
 
 
@@ -48,12 +48,12 @@ def test_a_suffix_equal_to_the_prefix_is_the_plan_itself():
 
 
 def test_the_prefix_rules_until_the_step_after_touchdown_and_the_suffix_after():
-    plan = _as_played(0.1 + 0.1 * np.sin(np.arange(CONFIG.max_episode_steps) / 7.0))
+    plan = as_played(0.1 + 0.1 * np.sin(np.arange(CONFIG.max_episode_steps) / 7.0))
     n_td = _touchdown_step(plan)
     base = blind_bound.shared_prefix_episodes(
         CONFIG, SCENARIOS, plan[None], np.repeat(plan[None, None], len(SCENARIOS), axis=1)
     )
-    other = _as_played(plan + 0.3)
+    other = as_played(plan + 0.3)
     # a suffix that differs only up to the touchdown step changes nothing
     suffix = np.repeat(plan[None, None], len(SCENARIOS), axis=1)
     suffix[0, :, : n_td + 1] = other[: n_td + 1]

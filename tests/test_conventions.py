@@ -80,12 +80,19 @@ def test_reset_options_are_public():
     }  # fmt: skip
 
 
+@pytest.mark.slow
 def test_an_installed_wheel_runs_fallenv_reproduce(tmp_path):
-    """The wheel holds the package and its data (not agents/): fallenv-reproduce works from it."""
+    """The wheel holds the package and its data: fallenv-reproduce works from it (built from a
+    copy of the checkout, as setuptools builds in the source tree)."""
+    import shutil
+
+    source = tmp_path / "source"
+    skip = (".git", ".venv", "venv", "runs", "build", "*.egg-info", "__pycache__", ".*_cache")
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(*skip))
     wheels = tmp_path / "wheels"
     subprocess.run(
         [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-         "-w", str(wheels), str(ROOT)],
+         "-w", str(wheels), str(source)],
         check=True, capture_output=True,
     )  # fmt: skip
     wheel = next(wheels.glob("fallenv-*.whl"))
@@ -103,9 +110,9 @@ def test_an_installed_wheel_runs_fallenv_reproduce(tmp_path):
     # The dependencies come from this interpreter's site-packages as a plain path entry (not as
     # a site dir: its .pth files, among them this checkout's editable install, stay unread).
     (site / "deps.pth").write_text(sysconfig.get_path("purelib") + "\n")
-    assert not (site / "agents").exists()
     names = {p.name for p in site.iterdir()}
-    assert "fallenv" in names
+    assert {"fallenv", "agents", "train"} <= names  # train/ and agents/ too, for the scripts
+    assert (site / "fallenv" / "data" / "paper_figures.yaml").is_file()
     work = tmp_path / "elsewhere"
     work.mkdir()
     found = subprocess.run(

@@ -87,8 +87,22 @@ def _printed_equations_solver():
     v1, v2, p1, p2 = sp.symbols("v1 v2 p1 p2")
     state = {q1.diff(t): v1, q2.diff(t): v2}
     eqs = [e.subs(state).subs({q1: p1, q2: p2}) for e in (eq14, eq15)]
-    sol = sp.solve(eqs, [dd1, dd2], dict=True)[0]
-    return sp.lambdify((p1, v1, p2, v2, M, Fx, Fy), (sol[dd1], sol[dd2]), "math")
+    return _linear_solver(eqs, [dd1, dd2], (p1, v1, p2, v2, M, Fx, Fy))
+
+
+def _linear_solver(eqs, unknowns, args):
+    """The solution of equations linear in ``unknowns``, as a function of ``args``: sympy
+    gives the system's matrix and right-hand side (no symbolic solve, which takes seconds to
+    simplify), numpy solves it at each point."""
+    A, rhs = sp.linear_eq_to_matrix(eqs, unknowns)
+    matrix = sp.lambdify(args, A, "numpy")
+    vector = sp.lambdify(args, rhs, "numpy")
+
+    def solve(*values):
+        return tuple(np.linalg.solve(np.array(matrix(*values), float),
+                                     np.array(vector(*values), float)).ravel())  # fmt: skip
+
+    return solve
 
 
 def _lagrange_solver():
@@ -120,11 +134,10 @@ def _lagrange_solver():
     sub = {q1.diff(t, 2): dd1, q2.diff(t, 2): dd2}
     state = {q1.diff(t): v1, q2.diff(t): v2}
     eqs = [e.subs(sub).subs(state).subs({q1: p1, q2: p2}) for e in eqs]
-    sol = sp.solve(eqs, [dd1, dd2], dict=True)[0]
-    torque = sp.solve(eqs[1], M)[0]  # the torque a prescribed phi2'' needs
-    f = sp.lambdify((p1, v1, p2, v2, M, Fx, Fy), (sol[dd1], sol[dd2]), "math")
-    g = sp.lambdify((p1, v1, p2, v2, dd1, dd2, Fx, Fy), torque, "math")
-    return f, g
+    f = _linear_solver(eqs, [dd1, dd2], (p1, v1, p2, v2, M, Fx, Fy))
+    # the torque a prescribed phi2'' needs: (15) solved for M
+    torque = _linear_solver([eqs[1]], [M], (p1, v1, p2, v2, dd1, dd2, Fx, Fy))
+    return f, lambda *values: torque(*values)[0]
 
 
 @pytest.fixture(scope="module")

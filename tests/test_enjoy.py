@@ -20,6 +20,7 @@ def run(tmp_path_factory) -> Path:
     return ppo.main(["--out", str(tmp_path_factory.mktemp("enjoy") / "run"), "--no-eval", *TINY])
 
 
+@pytest.mark.slow
 def test_video_of_two_falls_headless(run, tmp_path, monkeypatch):
     moviepy = pytest.importorskip("moviepy")
     monkeypatch.setenv("SDL_VIDEODRIVER", "dummy")

@@ -11,7 +11,9 @@ import pytest
 from agents.exponential import ExponentialPolicy
 from fallenv.envs import ForwardFallEnv
 from train import evaluate
-from train.evaluate import Episode
+from train.common import evaluation, metrics, plots, reports, runner, scenarios, seeds
+from train.common.config import DEFAULT_CONFIG
+from train.common.runner import Episode
 
 
 class TrunkHitter:
@@ -28,11 +30,11 @@ class TrunkHitter:
 
 @pytest.fixture(scope="module")
 def played():
-    kw = evaluate.default_env_kwargs()
+    kw = evaluation.default_env_kwargs("ForwardFall-v0")
     env = ForwardFallEnv(**kw)
-    scenarios = evaluate.heldout_scenarios(4)
+    falls = scenarios.heldout_scenarios(4, kw)
     return {
-        name: [evaluate.run_episode(env, pol, s, i, name) for i, s in enumerate(scenarios)]
+        name: [runner.run_episode(env, pol, s, i, name) for i, s in enumerate(falls)]
         for name, pol in (("trunk_hitter", TrunkHitter()), ("exponential", ExponentialPolicy()))
     }, env.config.body.weight
 
@@ -41,19 +43,19 @@ def test_a_policy_that_lets_the_trunk_hit_has_no_peak(played, tmp_path):
     episodes, weight = played
     assert all(e.trunk_impact and not e.arrested for e in episodes["trunk_hitter"])
     assert all(e.peak_force_y == 0.0 for e in episodes["trunk_hitter"])  # what once read "0 N"
-    row = evaluate.summarise(episodes["trunk_hitter"], weight)
+    row = metrics.summarise(episodes["trunk_hitter"], weight)
     assert row["arrest_rate"] == 0.0 and row["trunk_impact_rate"] == 1.0
     assert row["n_arrested"] == 0
     for key in ("median_N", "iqm_N", "median_lo", "median_bw", "over_fracture"):
         assert math.isnan(row[key]), key
-    exp = evaluate.summarise(episodes["exponential"], weight)
+    exp = metrics.summarise(episodes["exponential"], weight)
     assert exp["median_N"] > 0
-    table = evaluate.markdown_table([row, exp], [])
+    table = reports.markdown_table([row, exp], [])
     hitter = next(line for line in table.splitlines() if line.startswith("| trunk_hitter"))
     assert "| 0 % | 100 % | - [-, -] | - [-, -] | - | - | - | - |" in hitter
     # plots draw no trace and no peak for it (only a legend entry saying so)
-    evaluate.plot_peak_vs_v0(episodes, tmp_path / "peak.png")
-    evaluate.plot_traces(episodes, tmp_path / "traces.png", picks=(0.0, 1.0))
+    plots.plot_peak_vs_v0(episodes, tmp_path / "peak.png")
+    plots.plot_traces(episodes, tmp_path / "traces.png", picks=(0.0, 1.0))
     assert (tmp_path / "peak.png").is_file() and (tmp_path / "traces.png").is_file()
 
 
@@ -69,21 +71,21 @@ def test_comparisons_are_over_falls_both_arrest():
         "optimal": [_ep("o", 0, 0.0, False), _ep("o", 1, 10.0), _ep("o", 2, 15.0)],
         "exponential": [_ep("e", 0, 40.0), _ep("e", 1, 40.0), _ep("e", 2, 40.0)],
     }  # fmt: skip
-    pa, po = evaluate.paired(groups["ppo"], groups["optimal"])
+    pa, po = metrics.paired(groups["ppo"], groups["optimal"])
     assert sorted(zip(pa, po, strict=True)) == [(20.0, 10.0), (20.0, 10.0), (30.0, 15.0)]
-    lines = evaluate.comparisons(groups)
+    lines = metrics.comparisons(groups)
     assert "over the 3 falls both arrest of PPO peak / optimal peak: 2.000" in lines[1]
     assert "ppo vs exponential, over the 5 falls both arrest" in lines[0]
     assert "50.0 % lower (20 vs 40 N)" in lines[0]
     groups["optimal"] = [_ep("o", i, 0.0, False) for i in range(3)]
-    assert "no fall that both arrest" in evaluate.comparisons(groups)[2]
+    assert "no fall that both arrest" in metrics.comparisons(groups)[2]
 
 
 def _fake_run(path: Path, model: bool = True) -> Path:
     import shutil
 
     path.mkdir(parents=True)
-    shutil.copy(Path(evaluate.DEFAULT_CONFIG), path / "config.yaml")
+    shutil.copy(Path(DEFAULT_CONFIG), path / "config.yaml")
     (path / "config.yaml").write_text(
         (path / "config.yaml").read_text() + "run:\n  seed: 0\n  segment: 0\n"
     )
@@ -139,7 +141,7 @@ def _in_ground(name: str, k: float, b: float) -> bool:
 
 
 def test_envelope_cells_cover_every_combination_once_and_falls_stay_in_their_cell():
-    cells = evaluate.envelope_scenarios(5)
+    cells = scenarios.envelope_scenarios(5)
     keys = [(c.v0, c.ground, c.dynamics, c.adhesive) for c, _ in cells]
     assert len(keys) == len(set(keys)) == 3 * 3 * 2 * 2
     assert {c.v0 for c, _ in cells} == {(0.0, 0.5), (0.5, 1.0), (1.0, 1.5)}
@@ -159,8 +161,8 @@ def test_envelope_cells_cover_every_combination_once_and_falls_stay_in_their_cel
 
 
 def test_envelope_falls_are_fixed_and_a_smaller_set_is_a_prefix():
-    big, small = evaluate.envelope_scenarios(6), evaluate.envelope_scenarios(2)
-    assert big == evaluate.envelope_scenarios(6)
+    big, small = scenarios.envelope_scenarios(6), scenarios.envelope_scenarios(2)
+    assert big == scenarios.envelope_scenarios(6)
     for (cell_a, falls_a), (cell_b, falls_b) in zip(big, small, strict=True):
         assert cell_a == cell_b and falls_a[:2] == falls_b
     # every fall of the set differs (continuous draws from 36 separate streams)
@@ -173,10 +175,10 @@ def test_envelope_streams_are_disjoint_from_every_training_stream():
     refuses others); the envelope's entropy is larger, so it is none of them."""
     from train import ppo
 
-    assert evaluate.ENVELOPE_ENTROPY > ppo.MAX_SEED and evaluate.HELDOUT_SEED <= ppo.MAX_SEED
+    assert scenarios.ENVELOPE_ENTROPY > seeds.MAX_SEED and scenarios.HELDOUT_SEED <= seeds.MAX_SEED
     with pytest.raises(SystemExit):
-        ppo.parse_args(["--seed", str(evaluate.ENVELOPE_ENTROPY)])
-    envelope = np.random.SeedSequence(evaluate.ENVELOPE_ENTROPY).spawn(36)
+        ppo.parse_args(["--seed", str(scenarios.ENVELOPE_ENTROPY)])
+    envelope = np.random.SeedSequence(scenarios.ENVELOPE_ENTROPY).spawn(36)
     states = {tuple(s.generate_state(4)) for s in envelope}
     for run_seed in range(5):
         train, evaluation = np.random.SeedSequence(run_seed).spawn(2)
@@ -188,7 +190,7 @@ def test_envelope_evaluation_of_the_baselines(tmp_path):
     """Passive, exponential and the tuned profile on one fall per cell: tables add up."""
     import csv
 
-    rows = evaluate.evaluate_envelope([], out=tmp_path / "env", falls_per_cell=1)
+    rows = evaluation.evaluate_envelope([], out=tmp_path / "env", falls_per_cell=1)
     by_agent: dict[str, list[dict]] = {}
     for r in rows:
         by_agent.setdefault(r["agent"], []).append(r)
@@ -244,7 +246,7 @@ def test_envelope_command_line_errors(tmp_path, capsys, monkeypatch, argv, match
 
 
 def test_cem_settings_from_the_command_line():
-    from train.evaluate import parse_cem
+    from train.common.evaluation import parse_cem
 
     assert parse_cem([]) is None
     cem = parse_cem(["population=64", "iterations=15", "fine_std=0.1"])

@@ -211,6 +211,7 @@ def test_c5_damping_dominates_on_soft_ground(results):
 # The command line
 
 
+@pytest.mark.slow
 def test_main_writes_figures_and_csv(tmp_path, results):
     assert reproduce.main(["--out", tmp_path]) == 0
     for n in range(4, 10):

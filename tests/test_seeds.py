@@ -11,8 +11,9 @@ import yaml
 pytest.importorskip("stable_baselines3")
 
 from fallenv.envs import ForwardFallEnv
-from train import config as tc
 from train import ppo
+from train.common import config as tc
+from train.common import seeds, training
 
 ROOT = Path(__file__).resolve().parent.parent
 TINY = ["n_timesteps=2000", "n_envs=4", "n_steps=128", "batch_size=128", "n_epochs=1",
@@ -20,7 +21,7 @@ TINY = ["n_timesteps=2000", "n_envs=4", "n_steps=128", "batch_size=128", "n_epoc
 
 
 def test_env_seeds_come_from_seed_sequence_spawn():
-    train, evaluation = ppo.env_seeds(7, 4, 3)
+    train, evaluation = seeds.env_seeds(7, 4, 3)
     a, b = np.random.SeedSequence(7).spawn(2)
     block = a.spawn(1)[0]
     assert train == [int(s.generate_state(1, np.uint64)[0]) for s in block.spawn(4)]
@@ -29,12 +30,12 @@ def test_env_seeds_come_from_seed_sequence_spawn():
 
 def test_run_seeds_share_no_seed_and_no_scenario_stream():
     """Seeds 0 and 1 (s + i would overlap in 31 of 32 environments) share nothing."""
-    seeds = {s: ppo.env_seeds(s, 32, 8) for s in (0, 1)}
-    flat = {s: set(t) | set(e) for s, (t, e) in seeds.items()}
+    by_seed = {s: seeds.env_seeds(s, 32, 8) for s in (0, 1)}
+    flat = {s: set(t) | set(e) for s, (t, e) in by_seed.items()}
     assert len(flat[0]) == 40 and not flat[0] & flat[1]
     # a resumed segment gets fresh training seeds, the same evaluation seeds
-    seg1 = ppo.env_seeds(0, 32, 8, segment=1)
-    assert not set(seg1[0]) & set(seeds[0][0]) and seg1[1] == seeds[0][1]
+    seg1 = seeds.env_seeds(0, 32, 8, segment=1)
+    assert not set(seg1[0]) & set(by_seed[0][0]) and seg1[1] == by_seed[0][1]
 
     kw = tc.load(ROOT / "configs" / "ppo.yaml").env_arguments()
     env = ForwardFallEnv(**kw)
@@ -43,21 +44,22 @@ def test_run_seeds_share_no_seed_and_no_scenario_stream():
         env.reset(seed=seed)
         return env.scenario.v0
 
-    firsts = {s: [first_v0(x) for x in t] for s, (t, _) in seeds.items()}
+    firsts = {s: [first_v0(x) for x in t] for s, (t, _) in by_seed.items()}
     assert not set(firsts[0]) & set(firsts[1])
 
 
+@pytest.mark.slow
 def test_vecenv_is_seeded_after_ppo_construction():
     """PPO(seed=s) seeds the VecEnv s + i; build() must give it the spawned streams after."""
     cfg = tc.load(ROOT / "configs" / "ppo.yaml", TINY)
-    model, _, eval_env, _ = ppo.build(cfg, seed=5)
+    model, _, eval_env, _ = training.build(cfg, seed=5)
     model.get_env().reset()  # what learn() does first
     eval_env.reset()
-    train_seeds, eval_seeds = ppo.env_seeds(5, cfg.n_envs)
+    train_seeds, eval_seeds = seeds.env_seeds(5, cfg.n_envs)
     single = ForwardFallEnv(**cfg.env_arguments())
-    for vec, seeds in ((model.get_env(), train_seeds), (eval_env, eval_seeds)):
+    for vec, streams in ((model.get_env(), train_seeds), (eval_env, eval_seeds)):
         batch = vec.unwrapped.batch
-        for i, s in enumerate(seeds):
+        for i, s in enumerate(streams):
             single.reset(seed=s)
             assert batch.scenario(i).v0 == single.scenario.v0
             single.reset(seed=5 + i)
@@ -65,17 +67,21 @@ def test_vecenv_is_seeded_after_ppo_construction():
 
 
 def test_parse_seeds():
-    assert ppo.parse_seeds("0-4") == [0, 1, 2, 3, 4]
-    assert ppo.parse_seeds("3,1,7-8") == [3, 1, 7, 8]
+    assert seeds.parse_seeds("0-4") == [0, 1, 2, 3, 4]
+    assert seeds.parse_seeds("3,1,7-8") == [3, 1, 7, 8]
     for bad in ("4-0", "a", "1,1", "-1", ""):
         with pytest.raises(ValueError, match="--seeds"):
-            ppo.parse_seeds(bad)
+            seeds.parse_seeds(bad)
 
 
+@pytest.mark.slow
 def test_multi_seed_runs_each_seed_in_its_folder(tmp_path, monkeypatch):
     monkeypatch.setattr(ppo, "cores", lambda: 2)
     runs = ppo.main(["--seeds", "0-1", "--runs-dir", str(tmp_path), "--no-eval", *TINY])
-    assert runs == [tmp_path / "ppo_seed0", tmp_path / "ppo_seed1"]
+    assert runs == [
+        tmp_path / "ForwardFall-v0" / "ppo_seed0",
+        tmp_path / "ForwardFall-v0" / "ppo_seed1",
+    ]
     for seed, run in enumerate(runs):
         assert (run / "model.zip").is_file(), (run / "train.log").read_text()
         saved = yaml.safe_load((run / "config.yaml").read_text())

@@ -79,6 +79,7 @@ def _agree(peak, touchdown, ref) -> None:
     arm_angle_deg=47.0, v0=0.0, lam=100.0, ground_stiffness=10000.0, ground_damping=0.0,
     dynamics="paper", adhesive=False, dt=0.00390625,
 )  # fmt: skip
+@pytest.mark.slow
 def test_simulate_agrees_with_the_reference_over_the_accepted_space(dt, **kwargs):
     t_max = 0.6
     tr = fallenv.simulate(**kwargs, t_max=t_max, dt=dt)
@@ -111,12 +112,13 @@ def test_simulate_agrees_with_the_reference_over_the_accepted_space(dt, **kwargs
     arm_angle_deg=0.0, v0=0.5396808370371354, lam=1.0, ground_stiffness=0.0, ground_damping=0.0,
     dynamics="consistent", adhesive=False, physics_dt=0.005, seed=176,
 )  # fmt: skip
+@pytest.mark.slow
 def test_action_mode_agrees_with_the_reference_over_the_accepted_space(
     physics_dt, seed, arm_angle_deg, lam, **kwargs
 ):
     """Random actions, held over each 10 ms control step; the reference is solved step by step
     under the same torques (the torque drive, end stops included)."""
-    env = ForwardFallEnv(**kwargs, physics_dt=physics_dt, t_max=0.6, torque_cost_weight=0.0)
+    env = ForwardFallEnv(**kwargs, physics_dt=physics_dt, t_max=0.6, effort_cost_weight=0.0)
     env.reset(seed=seed)
     rng = np.random.default_rng(seed)
     start, peak, touchdown = env.state, 0.0, math.nan

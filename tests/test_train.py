@@ -16,8 +16,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 import agents
 import fallenv
 from agents.optimal import CEMConfig
-from train import config as tc
-from train import evaluate, ppo
+from train import ppo
+from train.common import callbacks, evaluation, scenarios, training
+from train.common import config as tc
 
 ROOT = Path(__file__).resolve().parent.parent
 TINY = [
@@ -158,6 +159,7 @@ def test_overrides_are_yaml_and_type_checked(tmp_path):
         tc.load(path, ["n_envs.x=1"])
 
 
+@pytest.mark.slow
 def test_short_run_and_its_evaluation(tmp_path):
     run = ppo.main(["--out", str(tmp_path / "run"), "--no-eval", *TINY])
     for name in ("config.yaml", "command.txt", "model.zip", "vecnormalize.pkl", "monitor.csv"):
@@ -174,7 +176,7 @@ def test_short_run_and_its_evaluation(tmp_path):
     assert policy.act(np.zeros(12, np.float32)).shape == (1,)
 
     out = tmp_path / "eval"
-    rows = evaluate.evaluate_runs(
+    rows = evaluation.evaluate_runs(
         [run],
         out=out,
         n_scenarios=3,
@@ -198,7 +200,8 @@ def test_short_run_and_its_evaluation(tmp_path):
 
 
 def test_heldout_set_is_fixed_and_spans_v0():
-    a, b = evaluate.heldout_scenarios(11), evaluate.heldout_scenarios(11)
+    kw = tc.load(ROOT / "configs" / "ppo.yaml").env_arguments()
+    a, b = scenarios.heldout_scenarios(11, kw), scenarios.heldout_scenarios(11, kw)
     assert a == b
     assert a[0]["v0"] == 0.0 and a[-1]["v0"] == 1.0
     assert all(12000 <= s["ground_stiffness"] <= 20000 for s in a)
@@ -218,6 +221,7 @@ class _Interrupt(BaseCallback):
         return True
 
 
+@pytest.mark.slow
 def test_a_crash_saves_what_was_learned(tmp_path):
     out = tmp_path / "run"
     with pytest.raises(FloatingPointError):
@@ -233,6 +237,7 @@ def _monitor_rows(run: Path) -> list[str]:
     return (run / "monitor.csv").read_text().splitlines()
 
 
+@pytest.mark.slow
 def test_interrupt_saves_and_resume_finishes_appending_to_the_monitor(tmp_path):
     out = tmp_path / "run"
     with pytest.raises(KeyboardInterrupt):
@@ -321,6 +326,7 @@ def tiny_run(tmp_path_factory) -> Path:
         ["--seeds", "0-1"],
     ],
 )
+@pytest.mark.slow
 def test_resume_refuses_what_it_would_ignore(tiny_run, capsys, extra):
     before = (tiny_run / "command.txt").read_text()
     with pytest.raises(SystemExit) as exit_:
@@ -329,13 +335,18 @@ def test_resume_refuses_what_it_would_ignore(tiny_run, capsys, extra):
     assert (tiny_run / "command.txt").read_text() == before
 
 
+@pytest.mark.slow
 def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, monkeypatch):
     import agents.optimal
 
-    monkeypatch.setattr(evaluate, "OPTIMAL_CACHE", tmp_path / "cache")
     kwargs = {"optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8)}}
-    rows = evaluate.evaluate_envelope(
-        [tiny_run], out=tmp_path / "env", falls_per_cell=1, optimal=True, agent_kwargs=kwargs
+    rows = evaluation.evaluate_envelope(
+        [tiny_run],
+        out=tmp_path / "env",
+        falls_per_cell=1,
+        optimal=True,
+        agent_kwargs=kwargs,
+        cache=tmp_path / "cache",
     )
     agents_seen = {r["agent"] for r in rows}
     assert {"passive", "exponential", "optimal", "ppo"} <= agents_seen
@@ -348,8 +359,13 @@ def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, m
         raise AssertionError("the plans should come from the cache")
 
     monkeypatch.setattr(agents.optimal, "optimise", no_search)
-    again = evaluate.evaluate_envelope(
-        [tiny_run], out=tmp_path / "env2", falls_per_cell=1, optimal=True, agent_kwargs=kwargs
+    again = evaluation.evaluate_envelope(
+        [tiny_run],
+        out=tmp_path / "env2",
+        falls_per_cell=1,
+        optimal=True,
+        agent_kwargs=kwargs,
+        cache=tmp_path / "cache",
     )
     np.testing.assert_equal(  # NaN for NaN
         [r for r in again if r["agent"] == "optimal"], [r for r in rows if r["agent"] == "optimal"]
@@ -364,6 +380,7 @@ def _clean_env() -> dict:
     return env
 
 
+@pytest.mark.slow
 def test_sigterm_saves_the_model(tmp_path):
     import signal
     import subprocess
@@ -393,6 +410,7 @@ def test_sigterm_saves_the_model(tmp_path):
     assert (out / "vecnormalize.pkl").is_file()
 
 
+@pytest.mark.slow
 def test_model_loads_with_plain_sb3_outside_the_checkout(tiny_run, tmp_path):
     import subprocess
     import sys
@@ -426,6 +444,7 @@ def _scalars(run: Path) -> set[str]:
     return tags
 
 
+@pytest.mark.slow
 def test_task_metrics_reach_tensorboard(tiny_run):
     tags = _scalars(tiny_run)
     for prefix in ("rollout", "eval"):
@@ -435,6 +454,7 @@ def test_task_metrics_reach_tensorboard(tiny_run):
     assert "rollout/trunk_impact_speed" in tags  # a tiny policy lets the trunk hit
 
 
+@pytest.mark.slow
 def test_rollout_task_metrics_are_those_of_the_episodes_that_ended(tmp_path):
     """A few thousand steps of training: each rollout's logged rates, peak and impact speed
     equal those of the episodes a wrapper under the model saw end in that rollout."""
@@ -462,7 +482,7 @@ def test_rollout_task_metrics_are_those_of_the_episodes_that_ended(tmp_path):
     venv = Ended(ForwardFallSB3VecEnv(n_envs, v0=(0.0, 1.5), impact_penalty_per_speed=4.0))
     model = PPO("MlpPolicy", venv, n_steps=n_steps, batch_size=128, n_epochs=1, seed=0,
                 device="cpu", tensorboard_log=str(tmp_path))  # fmt: skip
-    model.learn(n_envs * n_steps * rollouts, callback=ppo.TaskMetrics(), tb_log_name="t")
+    model.learn(n_envs * n_steps * rollouts, callback=callbacks.TaskMetrics(), tb_log_name="t")
     acc = EventAccumulator(str(next(tmp_path.rglob("events.out.tfevents.*"))))
     acc.Reload()
     logged = {tag: {e.step: e.value for e in acc.Scalars(tag)} for tag in acc.Tags()["scalars"]}
@@ -496,12 +516,12 @@ def test_task_metrics_average_peaks_over_arrested_falls_only():
     from stable_baselines3.common.logger import Logger
 
     logger = Logger(folder=None, output_formats=[])
-    ppo.record_task_metrics(logger, "eval", [(6.0, True, False), (0.0, False, True)])
+    callbacks.record_task_metrics(logger, "eval", [(6.0, True, False), (0.0, False, True)])
     values = logger.name_to_value
     assert values["eval/arrest_rate"] == 0.5 and values["eval/trunk_impact_rate"] == 0.5
     assert values["eval/peak_bw_arrested"] == 6.0
     logger.dump()
-    ppo.record_task_metrics(logger, "eval", [(0.0, False, True)])
+    callbacks.record_task_metrics(logger, "eval", [(0.0, False, True)])
     assert "eval/peak_bw_arrested" not in logger.name_to_value  # no arrest: no peak, not 0
 
 
@@ -519,7 +539,7 @@ def test_the_envelope_and_v1s_reward_are_config_overrides(tmp_path):
     cfg = tc.load(ROOT / "configs" / "ppo.yaml", [*ENVELOPE_OVERRIDES, *TINY])
     kw = cfg.env_arguments()
     assert kw["dynamics"] == ("paper", "consistent") and kw["adhesive"] == (True, False)
-    model, _, eval_env, _ = ppo.build(cfg, seed=0)
+    model, _, eval_env, _ = training.build(cfg, seed=0)
     model.get_env().reset()
     batch = model.get_env().unwrapped.batch
     assert batch.config.impact_penalty_per_speed == 4.0
@@ -546,6 +566,7 @@ def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
     assert envelope.frame_stack == 4 and envelope.n_timesteps == 10_000_000
 
 
+@pytest.mark.slow
 def test_frame_stacked_run_plays_as_it_was_trained_and_resumes(tmp_path):
     """frame_stack 3: VecFrameStack outside VecNormalize in training; the ``ppo`` agent stacks
     the same normalised frames itself, so its actions are the model's on the training wrappers."""

@@ -14,8 +14,8 @@ import yaml
 optuna = pytest.importorskip("optuna")
 pytest.importorskip("stable_baselines3")
 
-from train import config as tc  # noqa: E402
 from train import tune  # noqa: E402
+from train.common import config as tc  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 BASE = ["n_envs=4", "n_steps=128", "batch_size=128", "n_epochs=1"]
@@ -83,6 +83,7 @@ def _worker(tmp_path: Path, storage: str, name: str) -> subprocess.Popen:
                             stderr=subprocess.STDOUT, text=True)  # fmt: skip
 
 
+@pytest.mark.slow
 def test_two_workers_share_one_sqlite_study(tmp_path):
     storage = f"sqlite:///{tmp_path / 'tune.db'}"
     procs = {name: _worker(tmp_path, storage, name) for name in ("a", "b")}
@@ -114,6 +115,7 @@ class _AlwaysPrune(optuna.pruners.BasePruner):
         return True
 
 
+@pytest.mark.slow
 def test_a_pruned_trial_stops_training_at_its_first_evaluation(tmp_path):
     space = tune.Space(_space(tmp_path, n_timesteps=4096), BASE)
     study = optuna.create_study(direction="maximize", pruner=_AlwaysPrune())

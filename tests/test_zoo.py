@@ -12,22 +12,28 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO  # noqa: E402
 
-from train import config as tc  # noqa: E402
+from train.common import config as tc  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "configs" / "ppo.yaml"
 ZOO_KEYS = {"n_timesteps", "n_envs", "policy", "normalize", "env_kwargs", "policy_kwargs"}
 
 
-def test_env_section_holds_only_keys_rl_zoo_knows():
+def test_env_sections_hold_only_keys_rl_zoo_knows():
     """rl-zoo3 passes every key it does not handle itself to PPO(...): they must all fit."""
+    from fallenv.envs.registration import registered_ids
+
     data = tc.read_yaml(CONFIG)
     ppo_params = set(inspect.signature(PPO.__init__).parameters)
-    unknown = set(data[tc.ENV_ID]) - ZOO_KEYS - ppo_params
-    assert not unknown, unknown
-    assert set(data) == {tc.ENV_ID, tc.PROJECT}  # rl-zoo3 reads only the env id's entry
+    sections = tc.env_ids(data)
+    assert sections[0] == tc.ENV_ID and set(sections) <= set(registered_ids())
+    assert set(data) == {*sections, tc.PROJECT}  # rl-zoo3 reads only the env id's entry
+    for env_id in sections:
+        unknown = set(data[env_id]) - ZOO_KEYS - ppo_params
+        assert not unknown, (env_id, unknown)
+        assert not any(tc.SETTINGS[k].project for k in data[env_id])
+        assert tc.load(CONFIG, env_id=env_id).env_id == env_id
     assert all(tc.SETTINGS[k].project for k in data[tc.PROJECT])
-    assert not any(tc.SETTINGS[k].project for k in data[tc.ENV_ID])
 
 
 def test_rl_zoo3_loads_the_config_with_its_own_loader(tmp_path):

@@ -31,22 +31,20 @@ from __future__ import annotations
 
 import argparse
 import csv
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a script from a clone
+import numpy as np
 
-import numpy as np  # noqa: E402
-
-from agents.optimal import CEMConfig, _as_played, optimise, step_times  # noqa: E402
+from agents.optimal import CEMConfig, as_played, optimise, step_times
 from fallenv.core.rows import flag
-from fallenv.envs.batch import FallBatch  # noqa: E402
-from fallenv.envs.paper import EnvConfig  # noqa: E402
-from fallenv.envs.paper import ForwardFallScenario as Scenario  # noqa: E402
-from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField  # noqa: E402
-from train.evaluate import GROUNDS, _ground  # noqa: E402
+from fallenv.envs.batch import FallBatch
+from fallenv.envs.paper import EnvConfig
+from fallenv.envs.paper import ForwardFallScenario as Scenario
+from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField
+from train.common.config import RUNS
+from train.common.scenarios import GROUNDS, draw_ground
 
 ENV_KWARGS = {"mode": "action", "impact_penalty_per_speed": 4.0, "max_torque": 150.0}
 """ForwardFall-v1's task with the envelope's 150 N m (the envelope evaluation's)."""
@@ -139,7 +137,7 @@ def refit_suffixes(
     mean, std = best.copy(), np.full((n_g, NOISE_KNOTS), 0.3)
     for _ in range(iterations):
         z = std * rng.standard_normal((population, n_g, NOISE_KNOTS))
-        cand = _as_played(mean[None] + _smooth(z, times))
+        cand = as_played(mean[None] + _smooth(z, times))
         cand[0] = best
         ep = shared_prefix_episodes(config, scenarios, np.repeat(prefix[None], population, 0),
                                     cand)  # fmt: skip
@@ -177,7 +175,7 @@ def joint_search(
     for _ in range(iterations):
         zp = rng.standard_normal((population, NOISE_KNOTS)) * sp
         zs = rng.standard_normal((population, n_g, NOISE_KNOTS)) * ss
-        cp, cs = _as_played(mp + _smooth(zp, times)), _as_played(ms + _smooth(zs, times))
+        cp, cs = as_played(mp + _smooth(zp, times)), as_played(ms + _smooth(zs, times))
         cp[0], cs[0] = best_p, best_s
         obj = objective(shared_prefix_episodes(config, scenarios, cp, cs), optimum, soft)
         order = np.argsort(obj)
@@ -194,8 +192,8 @@ def fall_start_grounds(
 ) -> tuple[list[tuple[float, float]], list[tuple[float, float]]]:
     """(k, b) of ``n_soft`` soft grounds and ``n_grounds`` stiff-or-damped ones, drawn as the
     envelope's cells draw them."""
-    return [_ground(rng, "soft") for _ in range(n_soft)], [
-        _ground(rng, "stiff or damped") for _ in range(n_grounds)
+    return [draw_ground(rng, "soft") for _ in range(n_soft)], [
+        draw_ground(rng, "stiff or damped") for _ in range(n_grounds)
     ]
 
 
@@ -289,7 +287,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--soft", type=int, default=3, help="soft grounds per fall start (default 3)")
     p.add_argument("--grounds", type=int, default=8,
                    help="stiff-or-damped grounds per fall start (default 8)")  # fmt: skip
-    p.add_argument("--out", type=Path, default=Path("runs/blind_bound"), help="output folder")
+    p.add_argument("--out", type=Path, default=RUNS / "blind_bound", help="output folder")
     args = p.parse_args(argv)
     for v0 in args.v0:
         if not 0.0 <= v0 <= 1.5:

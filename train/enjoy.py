@@ -1,13 +1,15 @@
 """Replay a trained run's policy in a window, or record it to an MP4.
 
-    python train/enjoy.py runs/ppo_seed0                       # a pygame window, 3 falls
-    python train/enjoy.py runs/ppo_seed0 --episodes 5 v0=0.8   # each fall at v0 = 0.8 m/s
-    python train/enjoy.py runs/ppo_seed0 --video fall.mp4      # no window: an MP4 of the falls
+    python train/enjoy.py RUN                         # a pygame window, 3 falls
+    python train/enjoy.py RUN --episodes 5 v0=0.8     # each fall at v0 = 0.8 m/s
+    python train/enjoy.py RUN --video fall.mp4        # no window: an MP4 of the falls
+
+(RUN: a run folder of train/ppo.py, e.g. runs/ForwardFall-v0/ppo_seed0.)
 
 The policy is the run's, loaded as the evaluation loads it (``agents.make("ppo", run=...)``:
 deterministic actions, frozen VecNormalize statistics), on the environment the run was trained
-on (its ``env_kwargs``). ``key=value`` arguments are scenario overrides, passed to every
-``reset`` as ``options`` (v0, ground_stiffness, ground_damping, arm_angle_deg, phi0, lam);
+on (its environment id and ``env_kwargs``). ``key=value`` arguments are scenario overrides,
+passed to every ``reset`` as ``options`` (the environment's: v0, ground_stiffness, ...);
 whatever they do not fix is drawn from the run's ranges with ``--seed`` (episode i: seed + i).
 
 Without ``--video`` it renders in ``render_mode="human"`` (a pygame window; needs pygame-ce).
@@ -21,22 +23,19 @@ from __future__ import annotations
 
 import argparse
 import shutil
-import sys
 import uuid
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a script from a clone
-
-import fallenv  # noqa: F401, E402 - before torch: sets the OpenMP wait policy first
+import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
-import yaml  # noqa: E402
+import yaml
 
-import agents  # noqa: E402
-from agents.ppo import model_files  # noqa: E402
-from fallenv.envs import ForwardFallEnv  # noqa: E402
-from train.config import ConfigError, read_run_config  # noqa: E402
+import agents
+from agents.ppo import model_files
+from train.common.config import ConfigError, read_run_config
+from train.common.runner import make_env
 
 
 def parse_options(items: list[str]) -> dict:
@@ -107,15 +106,16 @@ def main(argv: list[str] | None = None) -> list[dict]:
             p.error('--video needs moviepy: pip install -e ".[video]"')
     try:
         model_files(run, args.which)
-        env_kwargs = read_run_config(run)[0].env_arguments()
+        cfg = read_run_config(run)[0]
+        env_id, env_kwargs = cfg.env_id, cfg.env_arguments()
         options = parse_options(args.overrides)
-        ForwardFallEnv(**env_kwargs).reset(seed=args.seed, options=options or None)
+        make_env(env_id, **env_kwargs).reset(seed=args.seed, options=options or None)
     except (FileNotFoundError, ConfigError, ValueError, TypeError) as e:
         p.error(str(e))
 
     policy = agents.make("ppo", run=run, which=args.which)
     if video is None:
-        env = ForwardFallEnv(render_mode="human", **env_kwargs)
+        env = make_env(env_id, render_mode="human", **env_kwargs)
         try:
             return play(env, policy, args.episodes, options, args.seed)
         finally:
@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     # a folder of its own that does not exist yet (RecordVideo warns about existing ones)
     folder = video.parent / f".enjoy-{uuid.uuid4().hex[:12]}"
     try:
-        base = ForwardFallEnv(render_mode="rgb_array", **env_kwargs)
+        base = make_env(env_id, render_mode="rgb_array", **env_kwargs)
         env = RecordVideo(
             base,
             str(folder),

@@ -1,4 +1,4 @@
-"""Tune PPO's hyperparameters on ForwardFall-v0 with Optuna; workers may share one study.
+"""Tune PPO's hyperparameters with Optuna (any registered environment); workers may share one study.
 
     python train/tune.py --n-trials 20                      # default storage and study
     python train/tune.py --n-trials 20 --storage postgresql://user:pw@host/db --study ppo
@@ -6,7 +6,8 @@
 
 The search space, the trial length, the evaluation (pruning) frequency, the pruner and the
 sampler are in a YAML file (``--space``, default ``configs/tune.yaml``); the settings not searched
-come from its ``base_config`` (``configs/ppo.yaml``), with ``key=value`` overrides as in
+come from its ``base_config`` (``configs/ppo.yaml``; ``--env`` picks its section), with
+``key=value`` overrides as in
 ``train/ppo.py``. Each trial trains PPO as ``train/ppo.py`` does (the same environments, seeds
 from ``SeedSequence(seed + trial number)``), evaluates it every ``eval_freq`` steps, reports the
 mean evaluation return to Optuna, and stops when the MedianPruner prunes it. Its value is the
@@ -28,21 +29,21 @@ from __future__ import annotations
 import argparse
 import os
 import socket
-import sys
 import time
 from pathlib import Path
 from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a script from a clone
-
-import fallenv  # noqa: F401, E402 - before torch: sets the OpenMP wait policy first
+import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
-import optuna  # noqa: E402
-import yaml  # noqa: E402
+import optuna
+import yaml
 
-from train.config import (  # noqa: E402
+from train.common.callbacks import TaskEvalCallback
+from train.common.config import (
+    ROOT,
+    RUNS,
     SETTINGS,
     ConfigError,
     TrainConfig,
@@ -52,11 +53,10 @@ from train.config import (  # noqa: E402
     read_yaml,
     validate,
 )
-from train.ppo import TaskEvalCallback, build  # noqa: E402
+from train.common.training import build
 
-ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_SPACE = ROOT / "configs" / "tune.yaml"
-DEFAULT_STORAGE = f"sqlite:///{ROOT / 'runs' / 'tune.db'}"
+DEFAULT_STORAGE = f"sqlite:///{RUNS / 'tune.db'}"
 SQLITE_TIMEOUT_S = 60
 STORAGE_ATTEMPTS = 5
 SPACE_KEYS = {"base_config", "n_timesteps", "eval_freq", "n_eval_episodes", "pruner", "sampler",
@@ -82,7 +82,9 @@ def _dotted(flat: dict[str, Any], key: str, value: Any) -> dict[str, Any]:
 class Space:
     """A search space file: the base settings and the parameters to sample."""
 
-    def __init__(self, path: str | Path, overrides: list[str] | None = None) -> None:
+    def __init__(
+        self, path: str | Path, overrides: list[str] | None = None, env_id: str | None = None
+    ) -> None:
         self.path = Path(path)
         data = read_yaml(self.path)
         if not isinstance(data, dict):
@@ -95,7 +97,8 @@ class Space:
             )
         base = self.path.parent / data.get("base_config", "ppo.yaml")
         self.base_path = base
-        self.base = merge(flatten(read_yaml(base), str(base)), parse_overrides(overrides or []))
+        self.env_id, flat = flatten(read_yaml(base), str(base), env_id)
+        self.base = merge(flat, parse_overrides(overrides or []))
         trial_settings = {k: data[k] for k in ("n_timesteps", "eval_freq", "n_eval_episodes")
                           if k in data}  # fmt: skip
         self.trial_base = {**self.base, **trial_settings}
@@ -106,8 +109,8 @@ class Space:
             raise SpaceError(f"{self.path}: params: nothing to search")
         for key, spec in self.params.items():
             self._check_param(key, spec)
-        validate(self.base, source=str(base))
-        validate(self.trial_base, source=str(self.path))
+        validate(self.base, source=str(base), env_id=self.env_id)
+        validate(self.trial_base, source=str(self.path), env_id=self.env_id)
 
     def _check_param(self, key: str, spec: Any) -> None:
         where = f"{self.path}: params.{key}"
@@ -132,7 +135,7 @@ class Space:
                 values = [spec["format"].format(v) for v in values]
         for v in values:  # every choice and both bounds are valid settings on their own
             try:
-                validate(_dotted(self.base, key, v), source=where)
+                validate(_dotted(self.base, key, v), source=where, env_id=self.env_id)
             except ConfigError as e:
                 raise SpaceError(str(e)) from e
 
@@ -165,7 +168,7 @@ class Space:
             if spec["type"] == "categorical" and isinstance(spec["choices"], dict):
                 v = spec["choices"][v]
             flat = _dotted(flat, key, v)
-        return validate(flat, source="best trial")
+        return validate(flat, source="best trial", env_id=self.env_id)
 
 
 def storage_from_url(url: str):
@@ -199,7 +202,8 @@ def make_objective(space: Space, seed: int, worker: str):
         trial.set_user_attr("worker", worker)
         print(f"{worker}: trial {trial.number} started", flush=True)
         try:
-            cfg = validate(space.suggest(trial), source=f"trial {trial.number}")
+            cfg = validate(space.suggest(trial), source=f"trial {trial.number}",
+                           env_id=space.env_id)  # fmt: skip
         except ConfigError as e:  # a combination of valid values that is not (batch > rollout)
             trial.set_user_attr("invalid", str(e))
             raise
@@ -267,6 +271,7 @@ def main(argv: list[str] | None = None):
     p.add_argument("--storage", default=DEFAULT_STORAGE, help="Optuna storage URL or journal:PATH")
     p.add_argument("--study", default="ppo_forwardfall", help="study name (workers share it)")
     p.add_argument("--space", default=str(DEFAULT_SPACE), help="search space YAML")
+    p.add_argument("--env", default=None, metavar="ID", help="the base config's section")
     p.add_argument("--seed", type=int, default=0, help="trial n trains with seed + n")
     p.add_argument("--best-out", default=None, help="best config (default runs/tune_<study>_best)")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="base config overrides")
@@ -276,7 +281,7 @@ def main(argv: list[str] | None = None):
     if args.seed < 0:
         p.error(f"--seed: must be >= 0, got {args.seed}")
     try:
-        space = Space(args.space, args.overrides)
+        space = Space(args.space, args.overrides, args.env)
     except (ConfigError, SpaceError) as e:
         p.error(str(e))
 
@@ -295,7 +300,7 @@ def main(argv: list[str] | None = None):
     )
     done = [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
     if done:
-        best = ROOT / "runs" / f"tune_{args.study}_best.yaml"
+        best = RUNS / f"tune_{args.study}_best.yaml"
         best = Path(args.best_out) if args.best_out else best
         write_best(best, study, space)
         print(f"best trial {study.best_trial.number} ({study.best_value:.4f}); config: {best}")

@@ -14,20 +14,16 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # run as a script from a clone
+import numpy as np
+import yaml
 
-import numpy as np  # noqa: E402
-import yaml  # noqa: E402
+from agents.exponential import TUNED_FILE, ExponentialPolicy
+from fallenv.envs import ForwardFallEnv
+from fallenv.physics.paper.arm_profile import phi0_from_arm_angle
+from train.common.config import DEFAULT_CONFIG, load
 
-from agents.exponential import TUNED_FILE, ExponentialPolicy  # noqa: E402
-from fallenv.envs import ForwardFallEnv  # noqa: E402
-from fallenv.physics.paper.arm_profile import phi0_from_arm_angle  # noqa: E402
-from train.config import DEFAULT_CONFIG, load  # noqa: E402
-
-ROOT = Path(__file__).resolve().parent.parent
 ARM_ANGLES_DEG = (0.0, 5.0, 10.0, 13.5, 20.0, 30.0, 40.0, 50.0)
 LAMS = (2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
 

@@ -336,6 +336,11 @@ class Config:
     def check(self) -> None:
         """The model's checks across arguments (ValueError naming them); none by default."""
 
+    def training_error(self) -> str | None:
+        """Why a policy cannot be trained in this configuration ("argument: reason"), or
+        None: it can."""
+        return None
+
     def engine(self) -> Any:
         """The model's ``Engine`` for this configuration (its kernels, sampling, drawing)."""
         return self.spec.engine(self)

@@ -121,6 +121,9 @@ class _Config(Config):
         """Table 1's body (the environment does not vary it)."""
         return BODY
 
+    def training_error(self) -> str | None:
+        return "mode: training needs mode 'action'" if self.mode != "action" else None
+
     def drive(self) -> Drive:
         """Baseline mode: the arm follows (20); action mode: the shoulder torque is the action."""
         if self.mode == "baseline":

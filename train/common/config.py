@@ -1,13 +1,15 @@
 """The training configuration: ``configs/ppo.yaml`` read, overridden, type- and range-checked.
 
-The file has two sections. The one keyed by the env id (``ForwardFall-v0:``) holds only keys that
-rl-baselines3-zoo understands (``n_timesteps``, ``n_envs``, ``policy``, ``normalize``,
-``frame_stack``, ``env_kwargs``, ``policy_kwargs`` and keyword arguments of
-``stable_baselines3.PPO``), so
-``python -m rl_zoo3.train --conf-file configs/ppo.yaml`` reads the same file. The project's own
-settings (threads, evaluation and checkpoint frequencies) live under ``fallenv:``, a top-level
-key rl-zoo3 ignores. Every setting is listed in ``SETTINGS`` with its type, its allowed range and
-its section; anything else is rejected with a ``ConfigError`` naming the key. PyYAML reads
+The file has a section per environment id (``ForwardFall-v0:``, ``ForwardFallElbow-v0:``, ...),
+rl-baselines3-zoo's layout: each holds only keys that rl-zoo3 understands (``n_timesteps``,
+``n_envs``, ``policy``, ``normalize``, ``frame_stack``, ``env_kwargs``, ``policy_kwargs`` and
+keyword arguments of ``stable_baselines3.PPO``), so ``python -m rl_zoo3.train --conf-file
+configs/ppo.yaml`` reads the same file. A run trains on one of them (``load(..., env_id=...)``;
+by default the file's first). The project's own settings (threads, evaluation and checkpoint
+frequencies) live under ``fallenv:``, a top-level key rl-zoo3 ignores, shared by the sections.
+``env_kwargs`` are checked as the environment checks its arguments. Every setting is listed in
+``SETTINGS`` with its type, its allowed range and its section; anything else is rejected with a
+``ConfigError`` naming the key. PyYAML reads
 ``3e-4`` as the *string* '3e-4' (a classic pitfall): such values are rejected with a hint.
 
 Schedules are written as rl-zoo3 writes them, ``learning_rate: lin_1.0e-3`` (linear decay to 0
@@ -27,14 +29,19 @@ from typing import Any
 import yaml
 
 ENV_ID = "ForwardFall-v0"
+"""The environment of the default config's first section (the main job's)."""
 PROJECT = "fallenv"
 """Top-level YAML key of the project's own settings (rl-zoo3 reads only the env id's entry)."""
 RUN = "run"
 """Top-level key of a run's ``config.yaml`` with its seed (not a setting of the config file)."""
-DEFAULT_CONFIG = Path(__file__).resolve().parent.parent / "configs" / "ppo.yaml"
+ROOT = Path(__file__).resolve().parents[2]
+"""The checkout (train/ and agents/ are its own, installed in editable mode)."""
+DEFAULT_CONFIG = ROOT / "configs" / "ppo.yaml"
 """The default training configuration."""
+RUNS = ROOT / "runs"
+"""Where the scripts put run folders and caches unless told otherwise (ignored by git)."""
 POLICIES = ("MlpPolicy",)
-"""SB3 policies that fit ForwardFall-v0's Box observation."""
+"""SB3 policies that fit the environments' Box observations."""
 
 
 class ConfigError(ValueError):
@@ -81,7 +88,7 @@ SETTINGS: dict[str, Setting] = {
     "policy": Setting((str,), f"one of {', '.join(POLICIES)}", lambda v: v in POLICIES),
     "normalize": Setting((bool, dict), "true, false or {norm_obs: bool, norm_reward: bool}"),
     "frame_stack": Setting((int,), ">= 1 (1: no stacking)", lambda v: v >= 1),
-    "env_kwargs": Setting((dict,), "arguments of ForwardFall-v0"),
+    "env_kwargs": Setting((dict,), "arguments of the environment"),
     "policy_kwargs": Setting((dict,), "arguments of the SB3 policy"),
     # stable_baselines3.PPO
     "n_steps": _int_at_least(1),
@@ -142,6 +149,8 @@ _RENAMED = {
 class TrainConfig:
     """Everything a training run reads (defaults are only a fallback; the YAML sets them)."""
 
+    env_id: str = ENV_ID
+    """the registered environment id the run trains on (the config file's section)."""
     n_timesteps: int = 3_000_000
     """environment steps in total, all environments together."""
     n_envs: int = 16
@@ -154,7 +163,7 @@ class TrainConfig:
     """the policy sees the last ``frame_stack`` normalised observations (SB3's VecFrameStack
     outside VecNormalize, as rl-zoo3 stacks); 1: the current one only."""
     env_kwargs: dict = field(default_factory=dict)
-    """arguments of ForwardFall-v0 (ranges as [low, high] lists are sampled per episode)."""
+    """arguments of the environment (ranges as [low, high] lists are sampled per episode)."""
     policy_kwargs: dict = field(default_factory=dict)
     """passed to the policy: net_arch (list of int), log_std_init (float), ..."""
     n_steps: int = 256
@@ -212,15 +221,16 @@ class TrainConfig:
         return {k: tuple(v) if isinstance(v, list) else v for k, v in self.env_kwargs.items()}
 
     def to_dict(self) -> dict[str, Any]:
-        """Every setting, flat."""
+        """Every setting, flat (with ``env_id``)."""
         return asdict(self)
 
     def to_sections(self) -> dict[str, Any]:
         """The config file layout: rl-zoo3's keys under the env id, the rest under ``fallenv``."""
         d = self.to_dict()
+        env_id = d.pop("env_id")
         zoo = {k: v for k, v in d.items() if not SETTINGS[k].project}
         own = {k: v for k, v in d.items() if SETTINGS[k].project}
-        return {ENV_ID: zoo, PROJECT: own}
+        return {env_id: zoo, PROJECT: own}
 
 
 def schedule(value: float | str | None) -> Any:
@@ -291,8 +301,9 @@ def _check_policy_kwargs(kw: dict) -> dict:
     return out
 
 
-def validate(raw: dict[str, Any], source: str = "config") -> TrainConfig:
-    """A ``TrainConfig`` from flat settings, every value type- and range-checked."""
+def validate(raw: dict[str, Any], source: str = "config", env_id: str = ENV_ID) -> TrainConfig:
+    """A ``TrainConfig`` for ``env_id`` from flat settings, every value type- and range-checked
+    (``env_kwargs`` by the environment's own arguments)."""
     if not isinstance(raw, dict):
         raise ConfigError(f"{source}: expected a mapping of settings, got {type(raw).__name__}")
     unknown = sorted(set(raw) - set(SETTINGS))
@@ -312,7 +323,13 @@ def validate(raw: dict[str, Any], source: str = "config") -> TrainConfig:
             raise _unknown("normalize", "key(s)", bad, ["norm_obs", "norm_reward"])
         for k, v in norm.items():
             _check(f"normalize.{k}", v, Setting((bool,)))
-    cfg = TrainConfig(**values)
+    from fallenv.envs.registration import spec_of
+
+    try:
+        spec = spec_of(env_id)
+    except ValueError as e:
+        raise ConfigError(f"{source}: {e}") from None
+    cfg = TrainConfig(env_id=env_id, **values)
     if cfg.n_steps * cfg.n_envs < 2:
         raise ConfigError(f"n_steps * n_envs: must be >= 2, got {cfg.n_steps} * {cfg.n_envs}")
     if cfg.batch_size > cfg.n_steps * cfg.n_envs:
@@ -320,21 +337,32 @@ def validate(raw: dict[str, Any], source: str = "config") -> TrainConfig:
             f"batch_size: must be <= n_steps * n_envs = {cfg.n_steps * cfg.n_envs} (the rollout), "
             f"got {cfg.batch_size}"
         )
-    from fallenv.envs.paper import EnvConfig
-
     try:
-        env_config = EnvConfig.from_kwargs(**cfg.env_arguments())
+        env_config = spec.config.from_kwargs(**cfg.env_arguments())
     except (TypeError, ValueError) as e:
         raise ConfigError(f"env_kwargs: {e}") from e
-    if env_config.mode != "action":
-        raise ConfigError("env_kwargs.mode: training needs mode 'action'")
+    if (problem := env_config.training_error()) is not None:
+        raise ConfigError(f"env_kwargs.{problem}")
     return cfg
 
 
-def flatten(data: Any, source: str, env_id: str = ENV_ID) -> dict[str, Any]:
-    """The flat settings of a config file's sections (each key checked to be in its own)."""
+def env_ids(data: Any) -> list[str]:
+    """The environment ids a config file has sections for, in order."""
+    if not isinstance(data, dict):
+        return []
+    return [k for k in data if k not in (PROJECT, RUN)]
+
+
+def flatten(data: Any, source: str, env_id: str | None = None) -> tuple[str, dict[str, Any]]:
+    """(env id, flat settings) of a config file's section for ``env_id`` (None: its first) and
+    its ``fallenv`` section, each key checked to be in its own."""
+    ids = env_ids(data)
+    env_id = env_id if env_id is not None else (ids[0] if ids else ENV_ID)
     if not isinstance(data, dict) or env_id not in data:
-        raise ConfigError(f"{source}: no entry for {env_id!r} (rl-zoo style: keyed by env id)")
+        raise ConfigError(
+            f"{source}: no entry for {env_id!r} (rl-zoo style: keyed by env id; it has "
+            f"{', '.join(map(repr, ids)) or 'none'})"
+        )
     zoo = data[env_id] or {}
     own = data.get(PROJECT) or {}
     for section, name in ((zoo, env_id), (own, PROJECT)):
@@ -349,7 +377,7 @@ def flatten(data: Any, source: str, env_id: str = ENV_ID) -> dict[str, Any]:
     for key in own:
         if key in SETTINGS and not SETTINGS[key].project:
             raise ConfigError(f"{source}: {key} belongs under '{env_id}:', not '{PROJECT}:'")
-    return {**zoo, **own}
+    return env_id, {**zoo, **own}
 
 
 def parse_overrides(items: list[str]) -> dict[str, Any]:
@@ -401,10 +429,14 @@ def read_yaml(path: str | Path) -> Any:
         raise ConfigError(f"{path}: not valid YAML: {e}") from e
 
 
-def load(path: str | Path, overrides: list[str] | None = None, env_id: str = ENV_ID) -> TrainConfig:
-    """The settings for ``env_id`` in the YAML file ``path``, with ``key=value`` overrides."""
-    raw = merge(flatten(read_yaml(path), str(path), env_id), parse_overrides(overrides or []))
-    return validate(raw, source=str(path))
+def load(
+    path: str | Path, overrides: list[str] | None = None, env_id: str | None = None
+) -> TrainConfig:
+    """The settings for ``env_id`` (None: the file's first section) in the YAML file ``path``,
+    with ``key=value`` overrides."""
+    env_id, flat = flatten(read_yaml(path), str(path), env_id)
+    raw = merge(flat, parse_overrides(overrides or []))
+    return validate(raw, source=str(path), env_id=env_id)
 
 
 def write_run_config(path: Path, cfg: TrainConfig, seed: int, segment: int = 0) -> None:
@@ -435,11 +467,12 @@ def read_run_config(run: str | Path) -> tuple[TrainConfig, int, int]:
         raise ConfigError(f"{path}: not a run configuration")
     if RUN in data:
         meta = data[RUN] or {}
-        flat = flatten(data, str(path))
+        env_id, flat = flatten(data, str(path))
     else:  # flat, from before the sections
         meta = {"seed": data.pop("seed", 0), "segment": 0}
-        flat = upgrade_legacy(data)
-    return validate(flat, source=str(path)), int(meta["seed"]), int(meta.get("segment", 0))
+        env_id, flat = data.get("env_id", ENV_ID), upgrade_legacy(data)
+    config = validate(flat, source=str(path), env_id=env_id)
+    return config, int(meta["seed"]), int(meta.get("segment", 0))
 
 
 __all__ = [

@@ -1,0 +1,277 @@
+"""The two evaluations, for runs of any registered environment: the held-out set
+(``evaluate_runs``) and, for ForwardFall's, the stratified envelope (``evaluate_envelope``).
+
+Every input (run folders and their models, the counts, the output folder) is checked before any
+expensive work (``check_inputs``), and nothing is created but the output folder and, when given,
+the optimal agent's plan cache.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from pathlib import Path
+from typing import Any
+
+from agents.ppo import model_files
+from fallenv.envs.registration import spec_of
+from train.common.config import DEFAULT_CONFIG, ConfigError, load, read_run_config
+from train.common.metrics import comparisons, summarise
+from train.common.plots import (
+    make_gif,
+    plot_learning_curves,
+    plot_peak_vs_v0,
+    plot_traces,
+)
+from train.common.reports import envelope_markdown, markdown_table, write_episodes, write_rows
+from train.common.runner import make_agents, make_env, play_agents, run_episode
+from train.common.scenarios import (
+    FALLS_PER_CELL,
+    HELDOUT_SEED,
+    N_SCENARIOS,
+    envelope_scenarios,
+    heldout_scenarios,
+)
+
+ENVELOPE_IDS = ("ForwardFall-v0", "ForwardFall-v1")
+"""The environments the envelope's cells are made for (v0, ground, equations, adhesion)."""
+
+
+class InputError(ValueError):
+    """An input of the evaluation that is missing or wrong (found before any work)."""
+
+
+def default_env_kwargs(env_id: str, config: Path = DEFAULT_CONFIG) -> dict[str, Any]:
+    """The training distribution of ``env_id``'s section of the default config."""
+    try:
+        return load(config, env_id=env_id).env_arguments()
+    except ConfigError as e:
+        raise InputError(str(e)) from None
+
+
+def check_inputs(
+    runs: list[Path],
+    out: Path | None,
+    n_scenarios: int,
+    which: str = "final",
+    count_option: str = "--scenarios",
+    env_id: str | None = None,
+) -> tuple[str, dict[str, Any]]:
+    """Check every input before any work; (env id, env arguments) the runs share (with no run:
+    ``env_id``'s, default ForwardFall-v0, from the default config). Creates nothing.
+
+    ``count_option`` names ``n_scenarios`` in errors (``--falls-per-cell`` for the envelope)."""
+    if n_scenarios < 1:
+        raise InputError(f"{count_option}: must be >= 1, got {n_scenarios}")
+    if which not in ("final", "best"):
+        raise InputError(f"which: must be 'final' or 'best', got {which!r}")
+    trained = []
+    for run in runs:
+        if not run.is_dir():
+            raise InputError(f"{run}: no such run folder")
+        try:
+            model_files(run, which)
+            cfg = read_run_config(run)[0]
+        except (FileNotFoundError, ConfigError) as e:
+            raise InputError(str(e)) from e
+        trained.append((cfg.env_id, cfg.env_arguments()))
+    for run, kw in zip(runs[1:], trained[1:], strict=True):
+        if kw != trained[0]:
+            raise InputError(
+                f"{run} was trained on {kw[0]} with env_kwargs {kw[1]}, {runs[0]} on "
+                f"{trained[0][0]} with {trained[0][1]}: pool only runs of one training "
+                "distribution"
+            )
+    if env_id is not None and trained and trained[0][0] != env_id:
+        raise InputError(f"--env {env_id}: the runs were trained on {trained[0][0]}")
+    target = out if out is not None else (runs[0] if runs else None)
+    if target is not None and target.exists() and not target.is_dir():
+        raise InputError(f"--out {target}: exists and is not a folder")
+    if trained:
+        return trained[0]
+    env_id = env_id or "ForwardFall-v0"
+    return env_id, default_env_kwargs(env_id)
+
+
+def _has_baseline_mode(env_id: str) -> bool:
+    """Whether the environment can play the paper's prescribed arm (an argument ``mode`` with
+    a "baseline" choice)."""
+    for a in spec_of(env_id).config.arguments:
+        if a.name == "mode":
+            return "baseline" in getattr(a.kind, "choices", ())
+    return False
+
+
+def evaluate_runs(
+    runs: list[Path],
+    out: Path | None = None,
+    n_scenarios: int | None = None,
+    which: str = "final",
+    gif: bool = True,
+    agent_kwargs: dict[str, dict] | None = None,
+    cache: Path | None = None,
+    env_id: str | None = None,
+) -> list[dict]:
+    """Every agent that supports the runs' environment (PPO from each run, pooled) on the
+    held-out set; writes the outputs and returns the summary rows.
+
+    ``agent_kwargs`` maps an agent's name to extra arguments of its factory (for instance the
+    optimal agent's search settings); ``cache`` is where the optimal agent keeps its plans.
+    Where the environment has the paper's baseline mode, ``baseline_prescribed`` (the arms
+    following (20) exactly, whatever torque (21) needs) is played too, for reference.
+    """
+    runs = [Path(r) for r in runs]
+    n_scenarios = N_SCENARIOS if n_scenarios is None else n_scenarios
+    env_id, env_kwargs = check_inputs(
+        runs, Path(out) if out else None, n_scenarios, which, env_id=env_id
+    )
+    if out is None and not runs:
+        raise InputError("--out: needed when no run is given")
+    out = Path(out) if out else runs[0]
+    scenarios = heldout_scenarios(n_scenarios, env_kwargs)
+    env = make_env(env_id, **env_kwargs)
+    body_weight = env.engine.body_weight
+
+    policies, searched, ppo_names = make_agents(env_id, runs, which, agent_kwargs)
+    # One search over all the falls (the held-out set is small).
+    episodes = play_agents(env, scenarios, policies, searched, [range(len(scenarios))],
+                           cache=cache)  # fmt: skip
+    policies += searched
+    if _has_baseline_mode(env_id):
+        base_env = make_env(env_id, **{**env_kwargs, "mode": "baseline"})
+        episodes["baseline_prescribed"] = [
+            run_episode(base_env, None, s, i, "baseline_prescribed")
+            for i, s in enumerate(scenarios)
+        ]
+
+    # Summary, with PPO pooled over runs.
+    groups = {k: v for k, v in episodes.items() if k not in ppo_names}
+    if ppo_names:
+        pooled = [e for n in ppo_names for e in episodes[n]]
+        for e in pooled:
+            e.agent = "ppo" if len(ppo_names) > 1 else e.agent
+        last = {k: groups.pop(k) for k in ("baseline_prescribed",) if k in groups}
+        groups = {**groups, "ppo": pooled, **last}
+    rows = [summarise(v, body_weight) for v in groups.values()]
+    for r, name in zip(rows, groups, strict=True):
+        r["agent"] = name
+        if name == "ppo" and len(ppo_names) > 1:
+            r["agent"] = f"ppo (pooled, {len(ppo_names)} runs)"
+    extra = comparisons(groups, "ppo" if ppo_names else None)
+    extra.append(
+        f"Held-out set: {len(scenarios)} falls, v0 grid 0..1 m/s, ground drawn with seed "
+        f"{HELDOUT_SEED}; env {env_id} {env_kwargs}."
+    )
+    table = markdown_table(rows, extra)
+    print(table)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "results.md").write_text(table)
+    write_rows(out / "results.csv", rows)
+    write_episodes(out / "episodes.csv", episodes)
+    plot_traces(episodes, out / "force_traces.png")
+    plot_peak_vs_v0(episodes, out / "peak_vs_v0.png")
+    if runs:
+        plot_learning_curves(runs, out / "learning_curves.png")
+    others = [n for n, _ in policies if n not in ppo_names]
+    if gif and ppo_names and others:
+        beside = "exponential" if "exponential" in others else others[0]
+        make_gif(env_id, env_kwargs, scenarios, policies, (ppo_names[0], beside),
+                 out / "fall.gif")  # fmt: skip
+    print(f"outputs in {out}")
+    return rows
+
+
+OPTIMAL_SECONDS_PER_FALL = 5.0
+"""s, what the optimal agent's search (default CEMConfig) takes per fall on 2 free cores (the
+README's measurement), for the command line's estimate."""
+
+
+def evaluate_envelope(
+    runs: list[Path],
+    out: Path | None = None,
+    falls_per_cell: int = FALLS_PER_CELL,
+    which: str = "final",
+    optimal: bool = False,
+    agent_kwargs: dict[str, dict] | None = None,
+    cache: Path | None = None,
+    env_id: str | None = None,
+) -> list[dict]:
+    """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
+
+    The optimal agent runs only with ``optimal=True``; its plans are cached cell by cell in
+    ``cache`` (if given), so an interrupted evaluation resumes and a repeated one is quick.
+    Returns the summary rows (per agent: every cell, then "overall").
+    """
+    runs = [Path(r) for r in runs]
+    env_id, env_kwargs = check_inputs(
+        runs, Path(out) if out else None, falls_per_cell, which, "--falls-per-cell", env_id
+    )
+    if env_id not in ENVELOPE_IDS:
+        raise InputError(
+            f"--envelope: its cells are ForwardFall's (v0, ground, equations, adhesion), not "
+            f"{env_id}'s; evaluate {env_id} on the held-out set"
+        )
+    if out is None and not runs:
+        raise InputError("--out: needed when no run is given")
+    out = Path(out) if out else runs[0] / "envelope"
+    cells = envelope_scenarios(falls_per_cell)
+    scenarios = [fall for _, falls in cells for fall in falls]
+    labels = [cell.label for cell, falls in cells for _ in falls]
+    env = make_env(env_id, **env_kwargs)
+    body_weight = env.engine.body_weight
+
+    policies, searched, ppo_names = make_agents(env_id, runs, which, agent_kwargs, optimal)
+    cell_falls, first = [], 0
+    for _, falls in cells:  # one cached search per cell: an interrupted search resumes
+        cell_falls.append(range(first, first + len(falls)))
+        first += len(falls)
+    episodes = play_agents(env, scenarios, policies, searched, cell_falls, labels, cache)
+    groups = dict(episodes)
+    if len(ppo_names) > 1:  # every run on its own, and pooled
+        groups["ppo"] = [e for n in ppo_names for e in episodes[n]]
+
+    rows = []
+    for name, eps in groups.items():
+        for cell, _ in cells:
+            row = summarise([e for e in eps if e.cell == cell.label], body_weight)
+            rows.append({"agent": name, "cell": cell.label, "v0_bin": cell.v0_label,
+                         "ground": cell.ground, "dynamics": cell.dynamics,
+                         "adhesive": cell.adhesive, **_without(row, "agent")})  # fmt: skip
+        overall = _without(summarise(eps, body_weight), "agent")
+        rows.append({"agent": name, "cell": "overall", "v0_bin": "all", "ground": "all",
+                     "dynamics": "all", "adhesive": "all", **overall})  # fmt: skip
+    extra = comparisons(groups, "ppo" if ppo_names else None)
+    text = envelope_markdown(rows, extra, falls_per_cell, env_kwargs)
+    print(text)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "envelope.md").write_text(text)
+    write_rows(out / "envelope.csv", rows)
+    write_episodes(out / "envelope_episodes.csv", episodes)
+    print(f"outputs in {out}")
+    return rows
+
+
+def _without(row: dict, key: str) -> dict:
+    return {k: v for k, v in row.items() if k != key}
+
+
+def parse_cem(items: list[str]) -> Any:
+    """``CEMConfig`` of KEY=VALUE settings (None for none); ValueError naming a bad one."""
+    from agents.optimal import CEMConfig
+
+    if not items:
+        return None
+    types = {f.name: f.type for f in fields(CEMConfig)}
+    values: dict[str, Any] = {}
+    for item in items:
+        key, sep, text = item.partition("=")
+        if not sep or key not in types:
+            raise ValueError(f"--cem: {item!r} is not KEY=VALUE with KEY one of {sorted(types)}")
+        kind = int if types[key] in (int, "int") else float
+        try:
+            values[key] = kind(text)
+        except ValueError:
+            raise ValueError(f"--cem: {key} must be {kind.__name__}, got {text!r}") from None
+        if values[key] < 0 or (kind is int and key in ("population", "n_knots")
+                               and values[key] < 2):  # fmt: skip
+            raise ValueError(f"--cem: {key} out of range, got {text!r}")
+    return CEMConfig(**values)

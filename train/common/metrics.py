@@ -1,0 +1,117 @@
+"""The statistics of an evaluation: per agent over its falls, and between two agents over the
+falls both arrest.
+
+Rates are over every fall; peak statistics over the falls an agent arrests only (a fall whose
+trunk hits the ground never loads the hands, and counting it as a peak of 0 N would make a
+policy that never lands look the gentlest): median and interquartile mean
+(``scipy.stats.trim_mean(x, 0.25)``) with 95 % percentile-bootstrap intervals.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+from train.common.runner import Episode
+
+FRACTURE_LOAD = 2142.0
+"""N per hand, mean distal radius fracture load in cadaver tests (Burkhart et al. 2012)."""
+
+
+def bootstrap_ci(x: np.ndarray, statistic) -> tuple[float, float]:
+    if len(x) < 3 or np.ptp(x) == 0:
+        v = float(statistic(x))
+        return v, v
+    res = stats.bootstrap(
+        (x,),
+        statistic,
+        n_resamples=2000,
+        confidence_level=0.95,
+        method="percentile",
+        random_state=np.random.default_rng(0),
+    )
+    return float(res.confidence_interval.low), float(res.confidence_interval.high)
+
+
+def iqm(x: np.ndarray, axis: int = -1) -> float:
+    return stats.trim_mean(x, 0.25, axis=axis)
+
+
+def summarise(episodes: list[Episode], body_weight: float) -> dict:
+    """One table row: rates over every fall, peak statistics over the arrested falls only."""
+    arrested = [e for e in episodes if e.arrested]
+    peak = np.array([e.peak_force_y for e in arrested])
+    nan = math.nan
+    if peak.size:
+        med, iqm_ = float(np.median(peak)), float(iqm(peak))
+        med_ci = bootstrap_ci(peak, lambda x, axis=-1: np.median(x, axis=axis))
+        iqm_ci = bootstrap_ci(peak, iqm)
+    else:  # no arrested fall: no peak statistics (a trunk impact is not a gentle landing)
+        med = iqm_ = nan
+        med_ci = iqm_ci = (nan, nan)
+    touchdown = [e.touchdown_time for e in arrested if np.isfinite(e.touchdown_time)]
+    speeds = [e.trunk_impact_speed for e in episodes if e.trunk_impact]
+    return {
+        "agent": episodes[0].agent,
+        "n": len(episodes),
+        "n_arrested": len(arrested),
+        "arrest_rate": len(arrested) / len(episodes),
+        "trunk_impact_rate": float(np.mean([e.trunk_impact for e in episodes])),
+        "median_N": med,
+        "median_lo": med_ci[0],
+        "median_hi": med_ci[1],
+        "iqm_N": iqm_,
+        "iqm_lo": iqm_ci[0],
+        "iqm_hi": iqm_ci[1],
+        "median_per_hand_N": med / 2,
+        "median_bw": med / body_weight,
+        "iqm_per_hand_N": iqm_ / 2,
+        "iqm_bw": iqm_ / body_weight,
+        "over_fracture": float(np.mean(peak / 2 > FRACTURE_LOAD)) if peak.size else nan,
+        "touchdown_s": float(np.median(touchdown)) if touchdown else nan,
+        # a trunk impact's speed is what is left to compare where no policy arrests
+        "median_impact_speed": float(np.median(speeds)) if speeds else nan,
+    }
+
+
+def paired(a: list[Episode], b: list[Episode]) -> tuple[np.ndarray, np.ndarray]:
+    """Peaks of ``a`` and ``b`` on the scenarios both arrest (``a`` may hold several runs)."""
+    by_scenario = {e.scenario: e for e in b}
+    pairs = [
+        (e.peak_force_y, by_scenario[e.scenario].peak_force_y)
+        for e in a
+        if e.arrested and e.scenario in by_scenario and by_scenario[e.scenario].arrested
+    ]
+    arr = np.array(pairs, dtype=float).reshape(-1, 2)
+    return arr[:, 0], arr[:, 1]
+
+
+def comparisons(groups: dict[str, list[Episode]], ppo: str | None = "ppo") -> list[str]:
+    """The headline comparisons, each over the falls both agents arrest."""
+    lines = []
+
+    def reduction(a: str, b: str) -> str:
+        pa, pb = paired(groups[a], groups[b])
+        if not pa.size:
+            return f"{a} vs {b}: no fall that both arrest."
+        r = 1 - np.median(pa) / np.median(pb)
+        how = f"{100 * r:.1f} % lower" if r >= 0 else f"{-100 * r:.1f} % higher"
+        return (
+            f"{a} vs {b}, over the {pa.size} falls both arrest: median peak {how} "
+            f"({np.median(pa):.0f} vs {np.median(pb):.0f} N)."
+        )
+
+    if ppo in groups and "exponential" in groups:
+        lines.append(reduction(ppo, "exponential") + " Target >= 15 %.")
+    if ppo in groups and "optimal" in groups:
+        pa, po = paired(groups[ppo], groups["optimal"])
+        ratio = float(np.median(pa / po)) if pa.size else math.nan
+        lines.append(
+            f"Median over the {pa.size} falls both arrest of PPO peak / optimal peak: "
+            f"{ratio:.3f} (target <= 1.10)."
+        )
+    if "optimal" in groups and "exponential" in groups:
+        lines.append(reduction("optimal", "exponential"))
+    return lines

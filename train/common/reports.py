@@ -1,0 +1,106 @@
+"""The written outputs of an evaluation: Markdown tables, and CSV files of its rows and of every
+fall (one row per fall and agent, SI units)."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import numpy as np
+
+from train.common.runner import Episode
+from train.common.scenarios import ENVELOPE_ENTROPY, envelope_cells
+
+
+def _f(x: float, fmt: str = ".0f", suffix: str = "") -> str:
+    return "-" if not np.isfinite(x) else f"{x:{fmt}}{suffix}"
+
+
+def markdown_table(rows: list[dict], extra: list[str]) -> str:
+    head = (
+        "| agent | falls | arrested | trunk impact | median peak F_y of arrested falls "
+        "(N, both hands) [95 % CI] | IQM (N) [95 % CI] | median per hand (N) | median (BW) | "
+        "per hand > 2142 N | touchdown (s) |\n|---|---|---|---|---|---|---|---|---|---|\n"
+    )
+    body = "".join(
+        f"| {r['agent']} | {r['n']} | {100 * r['arrest_rate']:.0f} % | "
+        f"{100 * r['trunk_impact_rate']:.0f} % | {_f(r['median_N'])} [{_f(r['median_lo'])}, "
+        f"{_f(r['median_hi'])}] | {_f(r['iqm_N'])} [{_f(r['iqm_lo'])}, {_f(r['iqm_hi'])}] | "
+        f"{_f(r['median_per_hand_N'])} | {_f(r['median_bw'], '.2f')} | "
+        f"{_f(100 * r['over_fracture'], '.0f', ' %')} | {_f(r['touchdown_s'], '.3f')} |\n"
+        for r in rows
+    )
+    note = (
+        "\nPeak statistics are over the falls each agent arrests (a fall whose trunk hits the "
+        "ground has no peak hand force to count); '-': no arrested fall."
+    )
+    return head + body + note + "".join(f"\n{line}" for line in extra) + "\n"
+
+
+def envelope_markdown(
+    rows: list[dict], extra: list[str], falls_per_cell: int, env_kwargs: dict
+) -> str:
+    """The overall table (one row per agent), then each agent's table of cells."""
+    head = (
+        "| {first} | falls | arrested | trunk impact | median peak (N, both / per hand / BW) | "
+        "IQM peak (N, both / per hand / BW) | per hand > 2142 N | median impact speed (m/s) |\n"
+        "|---|---|---|---|---|---|---|---|\n"
+    )
+
+    def line(first: str, r: dict) -> str:
+        return (
+            f"| {first} | {r['n']} | {100 * r['arrest_rate']:.0f} % | "
+            f"{100 * r['trunk_impact_rate']:.0f} % | {_f(r['median_N'])} / "
+            f"{_f(r['median_per_hand_N'])} / {_f(r['median_bw'], '.2f')} | {_f(r['iqm_N'])} / "
+            f"{_f(r['iqm_per_hand_N'])} / {_f(r['iqm_bw'], '.2f')} | "
+            f"{_f(100 * r['over_fracture'], '.0f', ' %')} | "
+            f"{_f(r['median_impact_speed'], '.2f')} |\n"
+        )
+
+    overall = [r for r in rows if r["cell"] == "overall"]
+    parts = ["## Envelope: all cells\n\n", head.format(first="agent")]
+    parts += [line(r["agent"], r) for r in overall]
+    parts.append("".join(f"\n{x}" for x in extra) + "\n")
+    for agent in dict.fromkeys(r["agent"] for r in rows):
+        parts += [f"\n## {agent}, by cell\n\n", head.format(first="cell")]
+        parts += [line(r["cell"], r) for r in rows if r["agent"] == agent]
+    n_cells = len(envelope_cells())
+    parts.append(
+        f"\nHeld-out envelope: {n_cells} cells (v0 bins x grounds x dynamics x adhesion), "
+        f"{falls_per_cell} falls each, drawn from numpy SeedSequence({ENVELOPE_ENTROPY:#x}) "
+        "(disjoint from every training seed). Peak statistics are over the falls each agent "
+        "arrests ('-': none); IQM = interquartile mean; the impact speed is over the falls "
+        f"that end on the trunk. Environment: {env_kwargs}.\n"
+    )
+    return "".join(parts)
+
+
+EPISODE_COLUMNS = (
+    "agent", "scenario", "cell", "v0", "ground_stiffness", "ground_damping", "dynamics",
+    "adhesive", "peak_force_y", "touchdown_time", "arrested", "trunk_impact",
+    "trunk_impact_speed",
+)  # fmt: skip
+"""Columns of ``episodes.csv`` (one row per fall and agent; SI units)."""
+
+
+def write_episodes(path: Path, episodes: dict[str, list[Episode]]) -> None:
+    """Every fall of every agent, with the equations and ground it ran on."""
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(EPISODE_COLUMNS)
+        for name, eps in episodes.items():
+            for e in eps:
+                w.writerow([
+                    name, e.scenario, e.cell, e.v0, e.ground_stiffness, e.ground_damping,
+                    e.dynamics, e.adhesive,
+                    e.peak_force_y, e.touchdown_time, e.arrested, e.trunk_impact,
+                    e.trunk_impact_speed,
+                ])  # fmt: skip
+
+
+def write_rows(path: Path, rows: list[dict]) -> None:
+    """Summary rows as a CSV file (the columns of the first row)."""
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)

@@ -1,0 +1,169 @@
+"""Playing agents on a set of falls: every agent that supports the environment, PPO from each
+run, and the agents with a search (``optimal``) last, warm-started from what the others played.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import agents
+from fallenv.envs.single import FallEnv
+
+
+@dataclass
+class Episode:
+    """One fall under one agent."""
+
+    agent: str
+    scenario: int
+    v0: float
+    peak_force_y: float
+    touchdown_time: float
+    arrested: bool
+    trunk_impact: bool
+    trunk_impact_speed: float = math.nan
+    """m/s, the trunk's speed at its impact; NaN without one."""
+    cell: str = ""
+    """the envelope cell of the fall (``envelope_cells``), "" in the training-range set."""
+    ground_stiffness: float = math.nan
+    """N/m, the ground the fall ran on."""
+    ground_damping: float = math.nan
+    """N s/m."""
+    dynamics: str = ""
+    """the equations the fall ran with, where the model has a choice (drawn by the reset)."""
+    adhesive: bool | str = ""
+    """whether its ground could pull, where the model has the choice."""
+    t: list[float] = field(default_factory=list, repr=False)
+    force_y: list[float] = field(default_factory=list, repr=False)
+    actions: list[Any] = field(default_factory=list, repr=False)
+    """the actions played, one per control step (a float each for a one-value action; the warm
+    starts of the optimal agent's search)."""
+
+
+def make_env(env_id: str, **kwargs: Any) -> FallEnv:
+    """The unwrapped single environment of a registered id (its own arguments applied)."""
+    return gym.make(env_id, **kwargs).unwrapped
+
+
+def run_episode(
+    env: FallEnv, policy: Any, options: dict, index: int, name: str, cell: str = ""
+) -> Episode:
+    """Reset ``env`` to the scenario ``options`` (seed ``index``) and play ``policy`` (None:
+    zero actions) to the end."""
+    obs, info = env.reset(seed=index, options=options)
+    if policy is not None:
+        policy.reset(env)
+    zero = np.zeros(env.action_space.shape, np.float32)
+    t, fy, actions = [info["t"]], [info["force_y"]], []
+    while True:
+        action = policy.act(obs) if policy is not None else zero
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        actions.append(float(a[0]) if a.size == 1 else a.tolist())
+        obs, _, terminated, truncated, info = env.step(action)
+        t.append(info["t"])
+        fy.append(info["force_y"])
+        if terminated or truncated:
+            break
+    td = info["touchdown_time"]
+    return Episode(
+        name,
+        index,
+        options["v0"],
+        info["peak_force_y"],
+        td if math.isfinite(td) else math.nan,
+        info["arrested"],
+        info["trunk_impact"],
+        float(info["trunk_impact_speed"]),
+        cell,
+        getattr(env.scenario, "ground_stiffness", math.nan),
+        getattr(env.scenario, "ground_damping", math.nan),
+        getattr(env.scenario, "dynamics", ""),
+        getattr(env.scenario, "adhesive", ""),
+        t,
+        fy,
+        actions,
+    )
+
+
+def make_agents(
+    env_id: str,
+    runs: Sequence[Path],
+    which: str = "final",
+    agent_kwargs: dict[str, dict] | None = None,
+    optimal: bool = True,
+) -> tuple[list[tuple[str, Any]], list[tuple[str, Any]], list[str]]:
+    """(agents played first, agents with a search, PPO's names): every registered agent that
+    supports ``env_id`` and needs no run folder (the optimal agent only if ``optimal``), then
+    PPO from each run (``ppo``, or ``ppo[i]`` for several)."""
+    agent_kwargs = agent_kwargs or {}
+    policies: list[tuple[str, Any]] = []
+    searched: list[tuple[str, Any]] = []
+    for name in agents.AGENTS:
+        if agents.requires(name) or not agents.supports(name, env_id):
+            continue
+        if name == "optimal" and not optimal:
+            continue
+        try:
+            policy = agents.make(name, **agent_kwargs.get(name, {}))
+        except FileNotFoundError as missing:
+            print(f"note: {name} skipped: {missing}")
+            continue
+        (searched if hasattr(policy, "prepare") else policies).append((name, policy))
+    ppo_names = []
+    for i, run in enumerate(runs):
+        name = "ppo" if len(runs) == 1 else f"ppo[{i}]"
+        ppo_names.append(name)
+        policies.append((name, agents.make("ppo", run=run, which=which, name=name)))
+    return policies, searched, ppo_names
+
+
+def warm_starts(episodes: dict[str, list[Episode]], n: int) -> list[list[list[Any]]]:
+    """Per fall, what every agent but ``passive`` played on it (PPO's runs, the exponential
+    profiles): the optimal agent's search starts from them, so its optimum is at least as good
+    as each."""
+    return [[e[i].actions for name, e in episodes.items() if name != "passive"] for i in range(n)]
+
+
+def play_agents(
+    env: FallEnv,
+    scenarios: list[dict],
+    policies: list[tuple[str, Any]],
+    searched: list[tuple[str, Any]],
+    groups: list[range],
+    labels: list[str] | None = None,
+    cache: Path | None = None,
+) -> dict[str, list[Episode]]:
+    """Every agent's episode on every fall: ``policies`` first, then each agent of ``searched``
+    after its search over each group of falls (one search per group, its plans cached in
+    ``cache`` if given), warm-started from what the others played (``warm_starts``)."""
+    labels = labels or [""] * len(scenarios)
+
+    def play(name: str, policy: Any) -> list[Episode]:
+        start = time.perf_counter()
+        eps = [run_episode(env, policy, s, i, name, labels[i]) for i, s in enumerate(scenarios)]
+        print(f"{name}: {len(scenarios)} falls in {time.perf_counter() - start:.0f} s", flush=True)
+        return eps
+
+    episodes = {name: play(name, policy) for name, policy in policies}
+    for name, policy in searched:
+        warm = warm_starts(episodes, len(scenarios))
+        start = time.perf_counter()
+        for g, group in enumerate(groups):
+            policy.prepare(
+                env.config,
+                [env.engine.sample(env.np_random, scenarios[i]) for i in group],
+                cache=cache,
+                warm=[warm[i] for i in group],
+            )
+            print(f"{name}: search {g + 1}/{len(groups)} ({len(group)} falls) done after "
+                  f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
+        episodes[name] = play(name, policy)
+    return episodes
