@@ -34,7 +34,7 @@ from fallenv.envs.paper.task import Out
 
 @dataclass(frozen=True)
 class CEMConfig:
-    """Settings of the search (defaults: about 3 s per scenario on 2 cores, batched).
+    """Settings of the search (its cost per fall: the README's "Learning fall arrest").
 
     Against 16 knots, 64 candidates and 15 iterations these settings raise the mean return on
     12 training scenarios from -8.40 to -7.45 (fewer trunk impacts) and the median from -6.42

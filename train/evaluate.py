@@ -27,7 +27,6 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 from train.common.config import RUNS
 from train.common.evaluation import (
-    OPTIMAL_SECONDS_PER_FALL,
     InputError,
     check_inputs,
     evaluate_envelope,
@@ -50,8 +49,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--falls-per-cell", type=int, default=FALLS_PER_CELL,
                    help=f"--envelope: falls per cell (default {FALLS_PER_CELL})")  # fmt: skip
     p.add_argument("--optimal", action="store_true",
-                   help="--envelope: include the optimal agent (about "
-                        f"{OPTIMAL_SECONDS_PER_FALL:.0f} s per fall, cached)")  # fmt: skip
+                   help="--envelope: include the optimal agent (a search per cell, cached; "
+                        "its cost: the README)")  # fmt: skip
     p.add_argument("--cem", nargs="+", default=[], metavar="KEY=VALUE",
                    help="the optimal agent's search settings (agents.optimal.CEMConfig), e.g. "
                         "--cem population=64 iterations=15")  # fmt: skip

@@ -42,11 +42,11 @@ if not os.environ.get("NUMBA_CACHE_DIR"):
     numba.config.CACHE_DIR = cache_dir()
 
 # The batch's parallel loop runs on numba's threads (OpenMP where available). OpenMP threads
-# spin while they wait by default: with one other busy process on 2 cores a 64-environment
-# batch then kept 46 % of its one-thread rate (16 envs: 36 %). Passive waiting keeps 94-101 %
-# under that load and gives up at most 9 % on a quiet machine; numba's workqueue layer kept
-# 89-96 % but lost 40 % at 64 environments when quiet (python -m fallenv.bench [--busy 1]).
-# It must be set before the OpenMP runtime starts; a value the user set wins. Where another
+# spin while they wait by default, which starves another busy process (and a batch beside it)
+# of its core; passive waiting does not, and costs little on a quiet machine; numba's
+# workqueue layer does not spin either but is slower when quiet (the README's "Threads", by
+# python -m fallenv.bench [--busy 1]). It must be set before the OpenMP runtime starts; a
+# value the user set wins. Where another
 # library has already started that runtime (torch does at import), it is too late: then the
 # batch uses the workqueue layer instead, whose threads never spin. NUMBA_NUM_THREADS (default:
 # all cores) sets how many threads the batch uses, NUMBA_THREADING_LAYER which layer.
@@ -66,7 +66,8 @@ kernel = numba.njit(cache=True, nogil=True, error_model="numpy")
 inline_kernel = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
 """Like ``kernel``, inlined into its callers at numba's IR level: for the hot parts of a
 right-hand side, where a call that passes a large record field by field costs as much as the
-work (the elbow model's muscles and 3x3 solve: about 10 % faster, some seconds more compile)."""
+work (the elbow model's muscles and 3x3 solve), and for the core's pieces that every model's
+integrator is built from (a longer compile for a faster step)."""
 
 parallel_kernel = numba.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
 """Decorator for loops over a batch of environments."""

@@ -93,6 +93,13 @@ class InfoTable:
             raise ValueError(f"info keys must be unique and name {self.impact[1]!r}: {names}")
         gate = names.index(self.impact[1]) - len(floats)
         setattr_ = object.__setattr__
+        # The single environment's info, read per step: (key, index) pairs, looped over directly.
+        setattr_(self, "_values", tuple(self.values.items()))
+        setattr_(self, "_flags", tuple(self.flags.items()))
+        setattr_(self, "_bits", tuple((k, i, bit) for k, (i, bit) in self.bits.items()))
+        setattr_(self, "_happened", tuple(self.happened.items()))
+        setattr_(self, "_outputs", tuple(self.outputs.items()))
+        setattr_(self, "_aliases", tuple(self.aliases.items()))
         setattr_(self, "_float_keys", tuple(f[0] for f in floats))
         setattr_(self, "_bool_keys", tuple(b[0] for b in bools))
         setattr_(self, "_float_codes", np.array([f[1:] for f in floats], dtype=np.int64))
@@ -102,20 +109,24 @@ class InfoTable:
     def info(self, row: np.ndarray, out: np.ndarray, body_weight: float) -> dict[str, Any]:
         """The info of one environment (row and outputs 1-D), as Python scalars."""
         r, o = row.tolist(), out.tolist()
-        values: dict[str, Any] = {k: r[i] for k, i in self.values.items()}
+        values: dict[str, Any] = {k: r[i] for k, i in self._values}
         for key in self.times:
             if values[key] != values[key]:
                 values[key] = NOT_YET
-        values.update({k: r[i] > 0.5 for k, i in self.flags.items()})
-        values.update({k: bool((int(r[i]) >> bit) & 1) for k, (i, bit) in self.bits.items()})
-        values.update({k: r[i] == r[i] for k, i in self.happened.items()})
-        values.update({k: o[i] for k, i in self.outputs.items()})
+        for k, i in self._flags:
+            values[k] = r[i] > 0.5
+        for k, i, bit in self._bits:
+            values[k] = (int(r[i]) >> bit) & 1 == 1
+        for k, i in self._happened:
+            values[k] = r[i] == r[i]
+        for k, i in self._outputs:
+            values[k] = o[i]
         speed, gate = self.impact
         values["trunk_impact_speed"] = r[speed] if values[gate] else NO_IMPACT_SPEED
         peak = r[self.peak]
         values["peak_force_y_per_hand"] = peak / 2.0
         values["peak_body_weights"] = peak / body_weight
-        for old, new in self.aliases.items():
+        for old, new in self._aliases:
             values[old] = values[new]
         return values
 

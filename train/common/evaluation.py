@@ -180,11 +180,6 @@ def evaluate_runs(
     return rows
 
 
-OPTIMAL_SECONDS_PER_FALL = 5.0
-"""s, what the optimal agent's search (default CEMConfig) takes per fall on 2 free cores (the
-README's measurement), for the command line's estimate."""
-
-
 def evaluate_envelope(
     runs: list[Path],
     out: Path | None = None,

@@ -99,8 +99,8 @@ class ElbowModelParameters:
     def vector(self) -> np.ndarray:
         """The kernels' ``ElbowModel`` flattened into one float64 array (``unpack`` reverses it).
 
-        The compiled entry points take this array: handing numba a nested record costs tens of
-        microseconds per call to type it, an array well under one.
+        The compiled entry points take this array: numba types a nested record anew at every
+        call from Python, which costs far more than the array (the README's "Speed").
         """
         return np.array(flatten(self.record()), dtype=np.float64)
 

@@ -1,10 +1,9 @@
 """How fast the elbow model's kernels integrate a fall: ``python -m fallenv.physics.elbow.speed``.
 
-The budget of the issue: a Gymnasium environment on these kernels should step at least as fast as
-Acrobot-v1 (about 35,000 steps/s on the project's machine, README "Speed"), which leaves about
-10 us of physics per 10 ms control step at 1 ms substeps. Measured here: ``advance`` called once
-per control step over a 1 s fall, the median of several repetitions of CPU time (so that other
-processes on a shared machine do not count).
+A Gymnasium environment on these kernels should step at least as fast as Acrobot-v1 (the
+README's "Speed" compares them, measured side by side by ``python -m fallenv.bench``). Measured
+here: ``advance`` called once per control step over a 1 s fall, the median of several
+repetitions of CPU time (so that other processes on a shared machine do not count).
 """
 
 from __future__ import annotations
