@@ -598,5 +598,5 @@ def test_frame_stacked_run_plays_as_it_was_trained_and_resumes(tmp_path):
             break
     assert played > 3, "the comparison must reach a full stack"
 
-    ppo.main(["--resume", str(run), "--timesteps", "4000"])
+    ppo.main(["--resume", str(run), "--timesteps", "4000", "--no-eval"])
     assert PPO.load(run / "model.zip").observation_space.shape == (36,)
