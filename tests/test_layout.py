@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 import fallenv
-from fallenv.core.jit import sources_digest
+from fallenv.core.jit import kernel_sources, sources_digest
 from fallenv.envs import ForwardFallEnv
 from fallenv.envs.paper import EnvConfig
 from fallenv.physics.paper.parameters import PAPER
@@ -68,20 +68,58 @@ def test_render_knows_no_gymnasium_or_environment():
         assert not name.startswith(("gymnasium", "fallenv.envs")), name
 
 
-def test_cache_key_sees_every_source_file_in_every_subfolder(tmp_path):
+def _kernel_key(package: Path) -> str:
+    return sources_digest(package, kernel_sources(package))
+
+
+def test_kernel_sources_are_the_import_closure_of_the_kernel_modules():
+    """Against a closure computed from the syntax tree (the cache key reads imports by regex)."""
+    names = {}
+    for path in PACKAGE.rglob("*.py"):
+        parts = ("fallenv", *path.relative_to(PACKAGE).with_suffix("").parts)
+        names[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
+    imported = {}
+    for name, path in names.items():
+        found = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                found.update(alias.name for alias in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                found.add(node.module)
+                found.update(f"{node.module}.{alias.name}" for alias in node.names)
+        imported[name] = found & names.keys()
+    todo = [n for n, found in imported.items() if "fallenv.core.jit" in found]
+    assert len(todo) >= 20  # core, both models, both tasks, the info table
+    closure: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name not in closure:
+            closure.add(name)
+            todo.extend(imported[name])
+    assert set(kernel_sources()) == {names[n] for n in closure}
+
+
+def test_cache_key_sees_every_kernel_source_and_ignores_the_rest(tmp_path):
     copy = tmp_path / "fallenv"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
-    before = sources_digest(copy)
-    assert before == sources_digest(PACKAGE)
-    for sub in ("physics/paper/contact.py", "core/rows.py", "envs/paper/task.py"):
+    before, whole = _kernel_key(copy), sources_digest(copy)
+    assert (before, whole) == (_kernel_key(PACKAGE), sources_digest(PACKAGE))
+    kernels = ("physics/paper/contact.py", "core/rows.py", "envs/paper/task.py",
+               "physics/elbow/segments.py", "core/table1.py")  # fmt: skip
+    others = ("envs/single.py", "envs/paper/spec.py", "render.py", "reproduce.py")
+    for sub in kernels + others:
         path = copy / sub
         original = path.read_text(encoding="utf-8")
         path.write_text(original + "\n# an edit\n", encoding="utf-8")
-        assert sources_digest(copy) != before, sub
+        assert (_kernel_key(copy) != before) == (sub in kernels), sub
+        assert sources_digest(copy) != whole, sub  # the optimal agent's plans see every edit
         path.write_text(original, encoding="utf-8")
-        assert sources_digest(copy) == before
+        assert _kernel_key(copy) == before
     (copy / "physics" / "new_module.py").write_text("X = 1\n", encoding="utf-8")
-    assert sources_digest(copy) != before
+    assert _kernel_key(copy) == before and sources_digest(copy) != whole
+    rows = copy / "core" / "rows.py"
+    rows.write_text("from fallenv.physics import new_module  # noqa\n" + rows.read_text("utf-8"))
+    assert _kernel_key(copy) != before
 
 
 def test_every_default_is_written_once():

@@ -5,16 +5,20 @@ scalar physics functions into machine code so that a single environment is as fa
 classic-control ones. ``NUMBA_DISABLE_JIT=1`` runs the very same functions as plain Python.
 
 Compiled kernels are cached on disk. Numba keys a cached function on its own file only, so a
-kernel that inlines a function from another module would survive an edit of that module; the
-cache therefore lives in a folder named after a hash of all of the package's sources, in every
-subfolder.
+kernel that inlines a function or freezes a constant from another module would survive an edit
+of that module; the cache therefore lives in a folder named after a hash of every module that
+defines kernels (those importing this one) and of every package module they import, directly
+or not (``kernel_sources``). An edit anywhere else (the front ends, the drawing, the scripts)
+keeps the compiled kernels.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
+import re
 import sys
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import numba
@@ -23,19 +27,67 @@ PACKAGE = Path(__file__).resolve().parent.parent
 """The fallenv package folder, whose sources key the cache."""
 
 
-def sources_digest(package: Path = PACKAGE) -> str:
-    """Hex digest of every ``.py`` file under ``package``, subfolders included, with its path."""
+def sources_digest(package: Path = PACKAGE, sources: Iterable[Path] | None = None) -> str:
+    """Hex digest of ``sources`` (default: every ``.py`` file under ``package``, subfolders
+    included), each with its path relative to ``package``."""
     digest = hashlib.sha256()
-    for source in sorted(package.rglob("*.py")):
+    for source in sorted(package.rglob("*.py") if sources is None else sources):
         digest.update(source.relative_to(package).as_posix().encode())
         digest.update(source.read_bytes())
     return digest.hexdigest()[:16]
 
 
+_IMPORT = re.compile(
+    r"^[ \t]*(?:from[ \t]+([\w.]+)[ \t]+import[ \t]+(\([^)]*\)|.*)|import[ \t]+(.*))$", re.M
+)
+_COMMENT = re.compile(r"#.*")
+
+
+def _modules(package: Path) -> dict[str, Path]:
+    """Dotted name -> file of every module of the package (a package by its ``__init__.py``)."""
+    modules = {}
+    for source in package.rglob("*.py"):
+        parts = (package.name, *source.relative_to(package).with_suffix("").parts)
+        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = source
+    return modules
+
+
+def _imports(text: str, modules: Mapping[str, Path]) -> set[str]:
+    """The package's modules that a source imports (a name that may be a submodule counts as
+    one: an over-estimate only widens the key)."""
+    found = set()
+    for origin, names, plain in _IMPORT.findall(_COMMENT.sub("", text)):
+        if origin:
+            found.add(origin)
+            for name in names.strip("()").split(","):
+                found.add(f"{origin}.{name.split()[0]}" if name.split() else origin)
+        else:
+            found.update(name.split()[0] for name in plain.split(",") if name.split())
+    return found & modules.keys()
+
+
+def kernel_sources(package: Path = PACKAGE) -> list[Path]:
+    """The files compiled kernels may depend on: every module that imports this one, and every
+    package module those import, transitively."""
+    modules = _modules(package)
+    texts = {name: path.read_text(encoding="utf-8") for name, path in modules.items()}
+    imports = {name: _imports(text, modules) for name, text in texts.items()}
+    this = f"{package.name}.core.jit"
+    todo = [name for name, found in imports.items() if this in found] + [this]
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if name not in seen:
+            seen.add(name)
+            todo.extend(imports[name])
+    return sorted(modules[name] for name in seen)
+
+
 def cache_dir(package: Path = PACKAGE) -> str:
-    """The folder compiled kernels of this version of the sources are cached in."""
+    """The folder compiled kernels of this version of their sources are cached in."""
     root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fallenv"
-    return str(root / f"numba-{numba.__version__}-{sources_digest(package)}")
+    digest = sources_digest(package, kernel_sources(package))
+    return str(root / f"numba-{numba.__version__}-{digest}")
 
 
 if not os.environ.get("NUMBA_CACHE_DIR"):
