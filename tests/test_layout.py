@@ -6,12 +6,14 @@ from __future__ import annotations
 import ast
 import inspect
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 import fallenv
-from fallenv.core.jit import kernel_sources, sources_digest
+from fallenv.core.jit import cache_dir, kernel_sources, sources_digest
 from fallenv.envs import ForwardFallEnv
 from fallenv.envs.paper import EnvConfig
 from fallenv.physics.paper.parameters import PAPER
@@ -99,6 +101,11 @@ def test_kernel_sources_are_the_import_closure_of_the_kernel_modules():
     assert set(kernel_sources()) == {names[n] for n in closure}
 
 
+MODULE_KEYS = {"fallenv.envs.elbow.task": True, "fallenv.physics.elbow.integrator": True,
+               "fallenv.envs.paper.task": False, "fallenv.core.rk4": False}  # fmt: skip
+"""Kernel modules, and whether an edit of the elbow model's segments changes their key."""
+
+
 def test_cache_key_sees_every_kernel_source_and_ignores_the_rest(tmp_path):
     copy = tmp_path / "fallenv"
     shutil.copytree(PACKAGE, copy, ignore=shutil.ignore_patterns("__pycache__"))
@@ -115,11 +122,30 @@ def test_cache_key_sees_every_kernel_source_and_ignores_the_rest(tmp_path):
         assert sources_digest(copy) != whole, sub  # the optimal agent's plans see every edit
         path.write_text(original, encoding="utf-8")
         assert _kernel_key(copy) == before
+    segments = copy / "physics" / "elbow" / "segments.py"
+    keys = {m: sources_digest(copy, kernel_sources(copy, m)) for m in MODULE_KEYS}
+    segments.write_text(segments.read_text("utf-8") + "\n# an edit\n", encoding="utf-8")
+    for module, changes in MODULE_KEYS.items():  # one model's edit, the other's kernels kept
+        assert (sources_digest(copy, kernel_sources(copy, module)) != keys[module]) == changes
+    segments.write_text(segments.read_text("utf-8").removesuffix("\n# an edit\n"), "utf-8")
     (copy / "physics" / "new_module.py").write_text("X = 1\n", encoding="utf-8")
     assert _kernel_key(copy) == before and sources_digest(copy) != whole
     rows = copy / "core" / "rows.py"
     rows.write_text("from fallenv.physics import new_module  # noqa\n" + rows.read_text("utf-8"))
     assert _kernel_key(copy) != before
+
+
+def test_each_modules_kernels_are_cached_in_their_own_folder(tmp_path, monkeypatch):
+    """Numba reads its cache folder when a function is decorated (what ``kernel`` relies on)."""
+    code = ("from fallenv.core.table1 import BodyParameters\n"
+            "from fallenv.physics.paper.kinematics import shoulder_position\n"
+            "shoulder_position(BodyParameters().record(), 1.0)\n")  # fmt: skip
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path)
+    own = Path(cache_dir(PACKAGE, "fallenv.physics.paper.kinematics"))
+    assert list(own.rglob("kinematics.shoulder_position-*.nbi"))
+    assert not list(Path(cache_dir(PACKAGE)).rglob("*.nbi"))  # the package-wide fallback
 
 
 def test_every_default_is_written_once():

@@ -6,20 +6,23 @@ classic-control ones. ``NUMBA_DISABLE_JIT=1`` runs the very same functions as pl
 
 Compiled kernels are cached on disk. Numba keys a cached function on its own file only, so a
 kernel that inlines a function or freezes a constant from another module would survive an edit
-of that module; the cache therefore lives in a folder named after a hash of every module that
-defines kernels (those importing this one) and of every package module they import, directly
-or not (``kernel_sources``). An edit anywhere else (the front ends, the drawing, the scripts)
-keeps the compiled kernels.
+of that module; each module's kernels are therefore cached in a folder named after a hash of
+the module and of every package module it imports, directly or not (``kernel_sources``). An
+edit of the elbow model recompiles the elbow model's kernels and its task's, not the paper
+model's; an edit of the core recompiles every model's; an edit of a front end, a
+specification, the drawing or a script recompiles nothing.
 """
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import os
 import re
 import sys
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
+from typing import Any
 
 import numba
 
@@ -66,14 +69,26 @@ def _imports(text: str, modules: Mapping[str, Path]) -> set[str]:
     return found & modules.keys()
 
 
-def kernel_sources(package: Path = PACKAGE) -> list[Path]:
-    """The files compiled kernels may depend on: every module that imports this one, and every
-    package module those import, transitively."""
+Graph = tuple[dict[str, Path], dict[str, set[str]]]
+
+
+def _import_graph(package: Path) -> Graph:
+    """The package's modules and, for each, the package modules it imports."""
     modules = _modules(package)
-    texts = {name: path.read_text(encoding="utf-8") for name, path in modules.items()}
-    imports = {name: _imports(text, modules) for name, text in texts.items()}
+    imports = {name: _imports(path.read_text(encoding="utf-8"), modules)
+               for name, path in modules.items()}  # fmt: skip
+    return modules, imports
+
+
+def kernel_sources(
+    package: Path = PACKAGE, module: str | None = None, graph: Graph | None = None
+) -> list[Path]:
+    """The files the kernels of ``module`` (a dotted name; default: every module that imports
+    this one, i.e. every kernel of the package) may depend on: the module and every package
+    module it imports, transitively."""
+    modules, imports = graph or _import_graph(package)
     this = f"{package.name}.core.jit"
-    todo = [name for name, found in imports.items() if this in found] + [this]
+    todo = [module] if module else [this, *(n for n, found in imports.items() if this in found)]
     seen: set[str] = set()
     while todo:
         name = todo.pop()
@@ -83,15 +98,48 @@ def kernel_sources(package: Path = PACKAGE) -> list[Path]:
     return sorted(modules[name] for name in seen)
 
 
-def cache_dir(package: Path = PACKAGE) -> str:
-    """The folder compiled kernels of this version of their sources are cached in."""
+def cache_dir(
+    package: Path = PACKAGE, module: str | None = None, graph: Graph | None = None
+) -> str:
+    """The folder the kernels of ``module`` (default: all of them) are cached in, named after
+    their sources: an edit of the elbow model leaves the paper model's kernels compiled."""
     root = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "fallenv"
-    digest = sources_digest(package, kernel_sources(package))
+    digest = sources_digest(package, kernel_sources(package, module, graph))
     return str(root / f"numba-{numba.__version__}-{digest}")
 
 
-if not os.environ.get("NUMBA_CACHE_DIR"):
-    numba.config.CACHE_DIR = cache_dir()
+_USER_CACHE_DIR = bool(os.environ.get("NUMBA_CACHE_DIR"))
+_GRAPH = _import_graph(PACKAGE)
+"""This installation's modules and imports, read once per process."""
+if not _USER_CACHE_DIR:
+    numba.config.CACHE_DIR = cache_dir(graph=_GRAPH)
+
+
+@functools.cache
+def _module_cache_dir(module: str) -> str:
+    return cache_dir(PACKAGE, module, _GRAPH)
+
+
+def _cached(**options: Any) -> Callable[[Callable], Any]:
+    """``numba.njit(cache=True, **options)``, each module's kernels cached in its own folder.
+
+    Numba reads ``config.CACHE_DIR`` when a function is decorated (``enable_caching``); were it
+    to read it later, every kernel would fall back to the package-wide folder set above, which
+    is also safe. A function outside the package (a test's model) uses that folder."""
+    jit = numba.njit(cache=True, nogil=True, error_model="numpy", **options)
+
+    def decorate(function: Callable) -> Any:
+        if _USER_CACHE_DIR or function.__module__ not in _GRAPH[0]:
+            return jit(function)
+        package_wide = numba.config.CACHE_DIR
+        numba.config.CACHE_DIR = _module_cache_dir(function.__module__)
+        try:
+            return jit(function)
+        finally:
+            numba.config.CACHE_DIR = package_wide
+
+    return decorate
+
 
 # The batch's parallel loop runs on numba's threads (OpenMP where available). OpenMP threads
 # spin while they wait by default, which starves another busy process (and a batch beside it)
@@ -112,16 +160,16 @@ if "OMP_WAIT_POLICY" not in os.environ:
 # error_model="numpy": a division by zero gives inf or NaN, as in numpy, instead of raising
 # inside compiled code (where a parallel loop would turn it into a SystemError); the integrator
 # flags non-finite states and the front ends raise FloatingPointError (see the README).
-kernel = numba.njit(cache=True, nogil=True, error_model="numpy")
+kernel = _cached()
 """Decorator for scalar physics functions: compiled once, cached on disk, callable from Python."""
 
-inline_kernel = numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")
+inline_kernel = _cached(inline="always")
 """Like ``kernel``, inlined into its callers at numba's IR level: for the hot parts of a
 right-hand side, where a call that passes a large record field by field costs as much as the
 work (the elbow model's muscles and 3x3 solve), and for the core's pieces that every model's
 integrator is built from (a longer compile for a faster step)."""
 
-parallel_kernel = numba.njit(cache=True, nogil=True, parallel=True, error_model="numpy")
+parallel_kernel = _cached(parallel=True)
 """Decorator for loops over a batch of environments."""
 
 prange = numba.prange
