@@ -15,7 +15,7 @@ from fallenv.physics.paper.scenario import Scenario  # noqa: E402
 from fallenv.simulate import Trajectory, simulate  # noqa: E402
 
 __all__ = ["PAPER", "BodyParameters", "GroundParameters", "Scenario", "Trajectory", "simulate"]
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 from fallenv.envs.registration import register_envs as _register_envs  # noqa: E402
 
