@@ -4,7 +4,9 @@
 ``agents/`` and one line here; ``make``, the evaluation and the tests iterate the registry.
 Factories take keyword arguments; those an agent cannot do without are listed in its
 ``requires`` (``ppo`` needs ``run=``, a run folder of ``train/ppo.py``), and the environments it
-can play in its ``envs`` (registered ids; None: any), which ``supports`` reads.
+can play in its ``envs`` (registered ids; None: any), which ``supports`` reads; an agent that
+needs a particular configuration of an environment says why another one will not do in its
+``accepts(config)`` (a reason, or None).
 """
 
 from __future__ import annotations
@@ -18,6 +20,9 @@ AGENTS: dict[str, str] = {
     "passive": "agents.passive:PassivePolicy",
     "exponential": "agents.exponential:ExponentialPolicy",
     "exponential_tuned": "agents.exponential:tuned",
+    "natural": "agents.strategies:natural",
+    "stiff_arm": "agents.strategies:stiff_arm",
+    "soft": "agents.strategies:soft",
     "optimal": "agents.optimal:OptimalPolicy",
     "ppo": "agents.ppo:PPOPolicy",
 }
@@ -37,15 +42,20 @@ def requires(name: str) -> tuple[str, ...]:
     return tuple(getattr(factory(name), "requires", ()))
 
 
-def supports(name: str, env_id: str) -> bool:
-    """Whether the agent ``name`` can play the environment ``env_id``."""
-    envs = getattr(factory(name), "envs", None)
-    return envs is None or env_id in envs
+def supports(name: str, env_id: str, config: Any = None) -> bool:
+    """Whether the agent ``name`` can play the environment ``env_id`` (in ``config``, the
+    environment's validated arguments, if given)."""
+    f = factory(name)
+    envs = getattr(f, "envs", None)
+    if envs is not None and env_id not in envs:
+        return False
+    accepts = getattr(f, "accepts", None)
+    return config is None or accepts is None or accepts(config) is None
 
 
-def available(env_id: str) -> tuple[str, ...]:
-    """The agents that can play ``env_id``, in the registry's order."""
-    return tuple(name for name in AGENTS if supports(name, env_id))
+def available(env_id: str, config: Any = None) -> tuple[str, ...]:
+    """The agents that can play ``env_id`` (in ``config``), in the registry's order."""
+    return tuple(name for name in AGENTS if supports(name, env_id, config))
 
 
 def make(name: str, /, **kwargs: Any) -> Policy:

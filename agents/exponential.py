@@ -1,4 +1,6 @@
-"""``exponential``: the paper's arm profile (20) realised as a shoulder torque in action mode.
+"""``exponential``: the paper's arm profile (20) realised as a shoulder torque in action mode
+(in ForwardFallElbow-v0: by the shoulder's muscles, the elbow held straight,
+``agents.strategies.ElbowExponential``).
 
 The reference is phi2(t) = phi0 (1 - exp(-lam t)). Each control step the torque is computed by
 inverse dynamics: the shoulder torque M2z that (14)-(15) require (``prescribed_drive``, the
@@ -20,7 +22,9 @@ from typing import Any
 import numpy as np
 
 from agents.base import PAPER_IDS
+from agents.strategies import ELBOW_IDS, ElbowExponential, excitation_error
 from fallenv.envs import ForwardFallEnv
+from fallenv.envs.elbow import ForwardFallElbowEnv
 from fallenv.physics.paper.arm_profile import exponential_profile, phi0_from_arm_angle
 from fallenv.physics.paper.dynamics import prescribed_drive
 from fallenv.physics.paper.shoulder import stop_torque
@@ -44,7 +48,13 @@ class ExponentialPolicy:
         name: the policy's name in tables.
     """
 
-    envs = PAPER_IDS
+    envs = PAPER_IDS + ELBOW_IDS
+
+    @staticmethod
+    def accepts(config: Any) -> str | None:
+        """Why the profile cannot be played in ``config`` (None: it can): in the elbow model
+        it needs the four excitations."""
+        return excitation_error(config) if hasattr(config, "actuation") else None
 
     def __init__(
         self,
@@ -56,15 +66,22 @@ class ExponentialPolicy:
         name: str = "exponential",
     ) -> None:
         self.phi0 = float(phi0) if phi0 is not None else phi0_from_arm_angle(arm_angle_deg)
+        self.arm_angle_deg, self.phi0_given = float(arm_angle_deg), phi0
         self.lam = float(lam)
         self.kp = float(kp)
         self.kd = float(kd)
         self.name = name
         self._env: ForwardFallEnv | None = None
+        self._elbow: ElbowExponential | None = None
 
     def reset(self, env: ForwardFallEnv) -> None:
         """Read the scenario's model and the torque limit of the episode ``env`` just began."""
         self._env = env
+        if isinstance(env, ForwardFallElbowEnv):
+            self._elbow = ElbowExponential(self.arm_angle_deg, self.phi0_given, self.lam)
+            self._elbow.reset(env)
+            return
+        self._elbow = None
         self._m = env.scenario.model
         self._drive = env.config.drive()
         self._max_torque = env.config.max_torque
@@ -88,6 +105,8 @@ class ExponentialPolicy:
     def act(self, obs: np.ndarray) -> np.ndarray:
         if self._env is None:
             raise RuntimeError("call reset(env) after env.reset() before act()")
+        if self._elbow is not None:
+            return self._elbow.act(self._env.row)
         a = self.torque(self._env.state) / self._max_torque
         if not math.isfinite(a):
             a = 0.0

@@ -4,7 +4,9 @@ Acrobot-v1 and Pendulum-v1.
 Everything is measured in the same run, as the median of several repeats, and reported as ratios
 to Acrobot-v1's single-environment rate, so the numbers mean something on a shared machine.
 ForwardFall-v0 runs in action mode with its default 10 ms control step of ten 1 ms RK4 substeps;
-ForwardFallElbow-v0 with its defaults (the same steps); both under random actions, v0 in [0, 1].
+ForwardFallElbow-v0 with a 10 ms control step of five 2 ms substeps (``ELBOW_STEPS``: its
+default until 0.2.0, kept so that benches stay comparable; its default is now one 2 ms step per
+control step); both under random actions, v0 in [0, 1].
 
 - ``--busy N`` starts N processes that keep a core busy each (a second training run, a
   notebook), measures under that load, and ends them; each batch size is then also measured on
@@ -35,6 +37,10 @@ BATCH_SIZES = (16, 64, 256, 1024)
 ELBOW_BATCH_SIZES = (16, 64, 256)
 
 
+ELBOW_STEPS = {"control_dt": 0.01, "physics_dt": 0.002}
+"""The elbow model's steps in the bench (see the module's docstring)."""
+
+
 def _single(env_id: str, steps: int, **kwargs) -> Callable[[], float]:
     env = gym.make(env_id, **kwargs)
     env.reset(seed=0)
@@ -53,10 +59,14 @@ def _single(env_id: str, steps: int, **kwargs) -> Callable[[], float]:
 
 
 def _batched(
-    num_envs: int, steps: int, threads: int | None = None, env_id: str = "ForwardFall-v0"
+    num_envs: int,
+    steps: int,
+    threads: int | None = None,
+    env_id: str = "ForwardFall-v0",
+    **kwargs,
 ) -> Callable[[], float]:
     """Steps/s of a ``make_vec`` batch; on ``threads`` numba threads if given."""
-    venv = gym.make_vec(env_id, num_envs=num_envs, v0=(0.0, 1.0))
+    venv = gym.make_vec(env_id, num_envs=num_envs, v0=(0.0, 1.0), **kwargs)
     venv.reset(seed=0)
     rng = np.random.default_rng(0)
     shape = (16, *venv.action_space.shape)
@@ -115,11 +125,15 @@ def speed(repeats: int, steps: int, busy: int) -> str:
         cases[f"ForwardFall-v0 (make_vec, {n} envs)"] = _batched(n, batch_steps)
         cases[f"ForwardFall-v0 (make_vec, {n} envs, 1 thread)"] = _batched(n, batch_steps, 1)
     elbow = "ForwardFallElbow-v0"
-    cases[f"{elbow} (single, gym.make)"] = _single(elbow, steps, v0=(0.0, 1.0))
+    cases[f"{elbow} (single, gym.make)"] = _single(elbow, steps, v0=(0.0, 1.0), **ELBOW_STEPS)
     for n in ELBOW_BATCH_SIZES:
         batch_steps = max(steps * 2 // n, 10)
-        cases[f"{elbow} (make_vec, {n} envs)"] = _batched(n, batch_steps, env_id=elbow)
-        cases[f"{elbow} (make_vec, {n} envs, 1 thread)"] = _batched(n, batch_steps, 1, elbow)
+        cases[f"{elbow} (make_vec, {n} envs)"] = _batched(
+            n, batch_steps, env_id=elbow, **ELBOW_STEPS
+        )
+        cases[f"{elbow} (make_vec, {n} envs, 1 thread)"] = _batched(
+            n, batch_steps, 1, elbow, **ELBOW_STEPS
+        )
     with busy_processes(busy) as pids:
         rates = _measure(cases, repeats)
     acrobot = rates["Acrobot-v1"]

@@ -46,9 +46,6 @@ from fallenv.physics.elbow.segments import (
     DE_LEVA_LENGTHS,  # the stature the de Leva presets are built on, one place
     DE_LEVA_MASS,
     ChainParameters,
-    Segment,
-    de_leva_segments,
-    scaled_segment,  # de Leva's Table 4 scaled to a body, as the standing preset does it
 )
 from fallenv.physics.elbow.state import Field
 from fallenv.physics.elbow.strategies import STRATEGIES, controls, model_for, strategy
@@ -304,29 +301,11 @@ def default_fall(strategy_name: str = "natural") -> Fall:
 
 
 def kneeling_chain(sex: str = "male") -> ChainParameters:
-    """The de Leva mean subject kneeling upright: body 1 pivots at the knees.
-
-    ASSUMPTIONS: body 1 is head, trunk and thighs stacked straight (hips held extended), the
-    knee joint centre at floor level, the shanks and feet at rest on the floor (not part of the
-    chain); arms as in the standing preset. Its shoulder height, trunk + thigh = 1.03 m for the
-    mean man, is DeGoede & Ashton-Miller's "1-m shoulder height", which is why the kneeling
-    start is taken for their protocol (their abstract does not describe the start).
-    """
-    height, mass = DE_LEVA_LENGTHS[sex]["stature"], DE_LEVA_MASS[sex]
-    parts = [scaled_segment(sex, "head", height, mass, False),
-             scaled_segment(sex, "trunk", height, mass, False),
-             scaled_segment(sex, "thigh", height, mass, True)]  # fmt: skip
-    top = sum(s.l for s in parts)
-    layers = []  # (mass, height of the centre of mass above the knees, inertia about it)
-    for s in parts:
-        layers.append((s.m, top - s.a, s.I))
-        top -= s.l
-    m1 = sum(m for m, _, _ in layers)
-    a1 = sum(m * y for m, y, _ in layers) / m1
-    i1 = sum(i + m * (y - a1) ** 2 for m, y, i in layers)
-    _, upper, fore = de_leva_segments(sex, height, mass)
-    body1 = Segment(m=m1, l=parts[1].l + parts[2].l, a=a1, I=i1)
-    return ChainParameters.from_segments(body1, upper, fore)
+    """The de Leva mean subject kneeling upright (``ChainParameters.kneeling``): body 1
+    pivots at the knees. Its shoulder height, trunk + thigh = 1.03 m for the mean man, is
+    DeGoede & Ashton-Miller's "1-m shoulder height", which is why the kneeling start is taken
+    for their protocol (their abstract does not describe the start)."""
+    return ChainParameters.kneeling(sex)
 
 
 def degoede_fall(strategy_name: str, hand: ContactParameters = HAND_ON_PADDING) -> Fall:

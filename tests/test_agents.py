@@ -31,7 +31,9 @@ def _episode(env, policy, v0: float) -> list[dict]:
             return infos
 
 
-@pytest.mark.parametrize("name", [n for n in agents.AGENTS if not agents.requires(n)])
+@pytest.mark.parametrize(
+    "name", [n for n in agents.available("ForwardFall-v0") if not agents.requires(n)]
+)
 def test_agents_return_valid_actions(name, tmp_path):
     kwargs = dict(TEST_KWARGS.get(name, {}))
     if name == "exponential_tuned":

@@ -20,6 +20,7 @@ CASES = [
     EnvCase("ForwardFallElbow-v0"),
     EnvCase("ForwardFallElbow-v0", {"elbow_locked": True, "v0": (0.0, 1.5)}),
     EnvCase("ForwardFallElbow-v0", {"contact": "paper", "surface": "rigid"}),
+    EnvCase("ForwardFallElbow-v0", {"actuation": "excitations", "elbow_locked": True}),
     EnvCase(
         "ForwardFallElbow-v0", {"body": "paper", "strength": "older_female", "delay": 0.03}
     ),  # fmt: skip

@@ -203,3 +203,43 @@ def test_default_substep_converged_against_a_step_eight_times_finer(v0, policy):
     assert coarse["trunk_impact"] == fine["trunk_impact"]
     if fine["trunk_impact"]:
         assert coarse["trunk_impact_speed"] == pytest.approx(fine["trunk_impact_speed"], rel=1e-3)
+
+
+def test_drawn_starts_and_surfaces_replay_and_use_their_own_model():
+    """start and surface tuples are drawn per reset and recorded in the scenario; a surface's
+    default ground is its own; replaying a scenario's options gives the same episode."""
+    env = gym.make("ForwardFallElbow-v0", start=("release", "kneeling"),
+                   surface=("rigid", "padded"), v0=(0.0, 1.0))  # fmt: skip
+    u = env.unwrapped
+    seen, heights = set(), {}
+    for seed in range(16):
+        env.reset(seed=seed)
+        s = u.scenario
+        seen.add((s.start, s.surface))
+        k, b = u.config.default_ground(u.model)
+        assert (s.ground_stiffness, s.ground_damping) == (k, b)
+        phi1 = u.row[TaskField.PHI1]
+        heights[s.start] = u.model.chain.l1 * math.sin(phi1)
+    assert len(seen) == 4
+    assert heights["kneeling"] == pytest.approx(1.025, abs=0.01)  # DeGoede's 1-m shoulders
+    assert heights["release"] > 1.3
+    env.reset(seed=5)
+    options = u.scenario.options()
+    first = [env.step(np.array([0.3, -0.2], np.float32))[4]["phi1"] for _ in range(30)]
+    other = gym.make(
+        "ForwardFallElbow-v0", start=("release", "kneeling"), surface=("rigid", "padded")
+    )
+    other.reset(seed=99, options=options)
+    again = [other.step(np.array([0.3, -0.2], np.float32))[4]["phi1"] for _ in range(30)]
+    assert first == again
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [({"body": "paper", "start": "kneeling"}, "start"),
+     ({"start": ("release", "sitting")}, "start"),
+     ({"contact": "paper", "surface": ("rigid", "padded")}, "surface")],
+)  # fmt: skip
+def test_start_and_surface_errors_name_themselves(kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        gym.make("ForwardFallElbow-v0", **kwargs)

@@ -147,11 +147,11 @@ class FallBatch:
 
     def action_space(self) -> gym.spaces.Box:
         """One environment's action space."""
-        return self.engine.spec.action_space()
+        return self.engine.action_space()
 
     def observation_space(self) -> gym.spaces.Box:
         """One environment's observation space."""
-        return self.engine.spec.observation_space()
+        return self.engine.observation_space()
 
     def renderer(self, width: int, height: int) -> Renderer:
         """A renderer of frames of this size."""

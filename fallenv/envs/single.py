@@ -55,8 +55,8 @@ class FallEnv(gym.Env):
         self.metadata = {**self.metadata, "render_fps": frames_per_second(self.config.control_dt)}
         self.engine: Engine = spec.engine(self.config)
         e = self.engine
-        self.action_space = spec.action_space()
-        self.observation_space = spec.observation_space()
+        self.action_space = e.action_space()
+        self.observation_space = e.observation_space()
         self._row = np.zeros(e.row_size)
         self._params = np.zeros(e.params_size)
         self._obs = np.zeros(e.obs_size, dtype=np.float32)

@@ -83,6 +83,7 @@ class Engine:
         self.out_size = len(self.outputs)
         self.obs_size = len(self.spec.observations)
         self.action_size = self.spec.action_size
+        """Values of an action: the specification's, unless the configuration changes it."""
         self._drawn = type(config).drawn()
         self.reset_options = tuple(a.name for a in self._drawn)
         self.label = self.spec.name
@@ -164,6 +165,14 @@ class Engine:
             return action_value(action)
         return action_vector(action, self.action_size)
 
+    def action_space(self) -> spaces.Box:
+        """``Box(-1, 1, (action_size,), float32)`` of this configuration."""
+        return spaces.Box(-1.0, 1.0, (self.action_size,), np.float32)
+
+    def observation_space(self) -> spaces.Box:
+        """``Box(float32)`` of one environment's observation."""
+        return self.spec.observation_space()
+
     def row_ok(self, row: np.ndarray) -> bool:
         """Whether a row's state stayed finite."""
         return row[self.rows.STATUS] == STATUS_OK
@@ -199,6 +208,8 @@ class FallSpec:
     engine: type[Engine]
     observations: tuple[Observation, ...]
     action_size: int
+    """Values of an action at the default arguments (``Engine.action_size``: per
+    configuration)."""
     doc: str
     """The class docstring, with ``{arguments}`` and ``{observations}`` where the tables go."""
     module: str = ""

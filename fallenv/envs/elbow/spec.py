@@ -29,6 +29,7 @@ from fallenv.envs.arguments import (
     V0,
     Argument,
     Choice,
+    Choices,
     Config,
     Flag,
     Number,
@@ -64,6 +65,10 @@ BODIES = ("de_leva", "paper")
 strength preset; ``paper``: Table 1's body with its arm split at the elbow."""
 SURFACES = ("rigid", "padded")
 """``rigid``: the hands' soft tissue on a rigid floor; ``padded``: on a padded surface."""
+STARTS = ("release", "kneeling")
+"""``release``: standing, released from the lean (at the stumble rate of v0); ``kneeling``:
+DeGoede & Ashton-Miller's (2002) protocol, kneeling upright, body 1 pivoting at the knees
+(``ChainParameters.kneeling``: shoulders at 1.03 m for the mean man), the same lean and v0."""
 BODY_HEIGHT_RANGE = (1.2, 2.2)
 """m, statures the de Leva scaling is used for here (adults)."""
 BODY_MASS_RANGE = (35.0, 150.0)
@@ -83,9 +88,13 @@ ARGUMENTS = (
              "the muscles' preset, and the segments' sex"),
     Argument("contact", "hunt_crossley", Choice(CONTACT_LAWS),
              'hands: "hunt_crossley", or "paper" ((22)-(24), not adhesive)'),
-    Argument("surface", "rigid", Choice(SURFACES),
+    Argument("surface", "rigid", Choices(SURFACES),
              'the hands on a "rigid" floor or a "padded" surface (Hunt-Crossley only)'),
+    Argument("start", "release", Choices(STARTS),
+             '"release": standing, from the lean; "kneeling": DeGoede\'s 1-m shoulder height'),
     Argument("elbow_locked", False, Flag(), "True: the elbow held straight, a one-DOF arm"),
+    Argument("actuation", "net", Choice(tk.ACTUATIONS),
+             '"net": 2 net activations; "excitations": 4 excitations (co-contraction)'),
     Argument("delay", 0.0, Number(0.0, 0.2), "s, neuromuscular delay of the excitations"),
     V0,
     Argument("ground_stiffness", None, Range(0.0, 1e6, optional=True),
@@ -94,10 +103,13 @@ ARGUMENTS = (
              "N s/m, b (Hunt-Crossley: c = b / W; the paper's: b_x = b_y); None: the surface's"),
     INITIAL_LEAN_DEG,
     T_MAX,
-    CONTROL_DT,
+    # 2 ms: at 10 and 5 ms the control period decided up to 23 % of the strategies' arrests
+    # (README, "A control period that does not decide the result"; train/control_period.py)
+    replace(CONTROL_DT, default=0.002),
     replace(PHYSICS_DT, default=0.002),
     replace(IMPACT_PENALTY, doc="body weights of a trunk impact at 0.5 m/s (linear in v)"),
-    EFFORT_COST_WEIGHT,
+    # 2e-4 per 2-ms step: v0's 1e-3 per 10-ms step, the same cost per second of fall
+    replace(EFFORT_COST_WEIGHT, default=2e-4),
     ARREST_HOLD,
     ARREST_BODY_RATE,
     replace(ARREST_RATE, doc="rad/s, shoulder and elbow slower than this are at rest"),
@@ -109,7 +121,7 @@ class _Config(Config):
     """What only ForwardFallElbow-v0's configuration checks and builds: the model."""
 
     def check(self) -> None:
-        if self.contact == "paper" and self.surface != "rigid":
+        if self.contact == "paper" and self.surface not in ("rigid", ("rigid",)):
             raise ValueError(
                 "surface must be 'rigid' with contact='paper' (the paper's ground has its own "
                 "ground_stiffness and ground_damping; the padded preset is a Hunt-Crossley one)"
@@ -117,6 +129,8 @@ class _Config(Config):
         for name in ("body_height", "body_mass"):
             if getattr(self, name) is not None and self.body == "paper":
                 raise ValueError(f"{name} must be None with body='paper' (Table 1's body)")
+        if self.body == "paper" and "kneeling" in _as_tuple(self.start):
+            raise ValueError("start must be 'release' with body='paper' (kneeling is de Leva's)")
         # Ring buffer of the delay: one command per control step (state.HISTORY of them).
         if self.delay > (HISTORY - 2) * self.control_dt:
             raise ValueError(
@@ -124,30 +138,37 @@ class _Config(Config):
                 f"{self.control_dt:g} s, got {self.delay}"
             )
 
-    def chain(self) -> ChainParameters:
-        """The three segments of ``body``."""
+    def chain(self, start: str = "release") -> ChainParameters:
+        """The three segments of ``body`` standing (``release``) or kneeling."""
         if self.body == "paper":
             return ChainParameters.paper()
+        if start == "kneeling":
+            return ChainParameters.kneeling(_SEX[self.strength], self.body_height, self.body_mass)
         return ChainParameters.de_leva(_SEX[self.strength], self.body_height, self.body_mass)
 
-    def model(self) -> ElbowModelParameters:
-        """The elbow model these arguments describe (on the surface's default ground)."""
+    def model(self, start: str | None = None, surface: str | None = None) -> ElbowModelParameters:
+        """The elbow model these arguments describe (on the surface's default ground), from
+        ``start`` on ``surface`` (None: the first of the argument's choices)."""
+        start = start or _as_tuple(self.start)[0]
+        surface = surface or _as_tuple(self.surface)[0]
         muscles = MuscleParameters.preset(self.strength)
         values = {f.name: getattr(muscles, f.name) for f in fields(muscles)}
         return ElbowModelParameters(
-            chain=self.chain(),
+            chain=self.chain(start),
             muscles=MuscleParameters(**{**values, "delay": self.delay}),
-            hand=_SURFACE[self.surface],
+            hand=_SURFACE[surface],
             contact=self.contact,
             elbow="locked" if self.elbow_locked else "free",
         )
 
     def task(self, model: ElbowModelParameters) -> tk.Task:
-        """The task's constants for the kernels: the arguments of ``tk.Task``'s names."""
+        """The task's constants for the kernels: the arguments of ``tk.Task``'s names; the body
+        weight is the subject's (standing ``model``), also when kneeling."""
         derived = {
             "n_sub": self.n_sub,
             "body_weight": model.chain.weight,
             "failed_speed": TORSO_IMPACT_SPEED_LIMIT,
+            "four_excitations": self.actuation == "excitations",
         }
         return by_name(tk.Task, self, **derived)
 
@@ -160,6 +181,10 @@ class _Config(Config):
         if self.contact == "paper":
             return GROUND_STIFFNESS, GROUND_DAMPING
         return model.hand.k, model.hand.c * model.chain.weight
+
+
+def _as_tuple(value: Any) -> tuple:
+    return value if isinstance(value, tuple) else (value,)
 
 
 ElbowEnvConfig = make_config("ElbowEnvConfig", ARGUMENTS, _Config, __name__)
@@ -179,6 +204,10 @@ class ForwardFallElbowScenario(FallScenario):
     """N/m, the ground's k."""
     ground_damping: float
     """N s/m, the ground's b."""
+    surface: str = "rigid"
+    """``rigid`` or ``padded``: the hands' contact preset."""
+    start: str = "release"
+    """``release`` (standing) or ``kneeling``."""
 
 
 class ForwardFallElbowEngine(Engine):
@@ -227,32 +256,54 @@ class ForwardFallElbowEngine(Engine):
     def __init__(self, config: Config) -> None:
         super().__init__(config)
         self.model = config.model()
-        """The ``ElbowModelParameters`` of these arguments (on the surface's default ground)."""
-        self.base_vector = self.model.vector()
-        self.task = config.task(self.model)
-        self.body_weight = self.model.chain.weight
+        """The ``ElbowModelParameters`` of the first start and surface (on the surface's
+        default ground); ``models`` holds every (start, surface) the configuration draws."""
+        self.models = {(start, surface): config.model(start, surface)
+                       for start in _as_tuple(config.start)
+                       for surface in _as_tuple(config.surface)}  # fmt: skip
+        standing = config.model("release", _as_tuple(config.surface)[0])
+        self.task = config.task(standing)
+        self.body_weight = standing.chain.weight
+        """N, the subject's weight (also kneeling, as DeGoede & Ashton-Miller report BW)."""
         self.label = "ForwardFallElbow-v0"
-        self._ground = dict(zip(("ground_stiffness", "ground_damping"),
-                                config.default_ground(self.model), strict=True))  # fmt: skip
-        # (26) with the model's own moment of inertia about the feet, linear in v0.
-        self._rate_per_speed = stumble_rate(self.model, 1.0)
+        self.action_size = tk.ACTION_SIZES[config.actuation]
+        self._pad = (0.0,) * (4 - self.action_size)
+        # (26) with the chain's own moment of inertia about its pivot, linear in v0.
+        self._vectors = {key: m.vector() for key, m in self.models.items()}
+        self._rates = {key: stumble_rate(m, 1.0) for key, m in self.models.items()}
+        # Hunt-Crossley's b = c W of the chain that lands: a kneeling chain's is its own.
+        self._grounds = {key: config.default_ground(m) for key, m in self.models.items()}
         self._first_row = np.zeros(tk.ROW_SIZE)
         lean = math.radians(config.initial_lean_deg)
         self._first_row[:PHYSICS_ROW_SIZE] = new_row(phi1=UPRIGHT_PHI1 - lean)
 
     def default_range(self, name: str) -> tuple[float, float] | None:
-        return (self._ground[name],) * 2 if name in self._ground else None
+        # A drawn start or surface has its own default ground: resolved in ``scenario``.
+        index = ("ground_stiffness", "ground_damping").index(name) if "ground" in name else None
+        if index is None or len(self._grounds) > 1:
+            return None
+        (ground,) = self._grounds.values()
+        return (ground[index],) * 2
+
+    def scenario(self, values: dict[str, Any], options: dict[str, Any]) -> ForwardFallElbowScenario:
+        ground = self._grounds[(values["start"], values["surface"])]
+        for i, name in enumerate(("ground_stiffness", "ground_damping")):
+            if values[name] is None:
+                values[name] = ground[i]
+        return ForwardFallElbowScenario(**values)
 
     def start(
         self, scenario: ForwardFallElbowScenario, row: np.ndarray, params: np.ndarray
     ) -> None:
         """Leaning forward by ``initial_lean_deg``, arms along the body, elbow straight, muscles
-        at rest, rotating at the stumble rate (26) of v0, on the scenario's ground."""
+        at rest, rotating at the stumble rate (26) of v0, from the scenario's start on its
+        surface and ground."""
+        key = (scenario.start, scenario.surface)
         params[:] = with_ground(
-            self.base_vector, scenario.ground_stiffness, scenario.ground_damping
+            self._vectors[key], scenario.ground_stiffness, scenario.ground_damping
         )
         row[:] = self._first_row
-        row[tk.TaskField.DPHI1] = self._rate_per_speed * scenario.v0
+        row[tk.TaskField.DPHI1] = self._rates[key] * scenario.v0
         sync_modes(params, row)
         refresh_loads(params, row, np.zeros(6))
 
@@ -264,7 +315,7 @@ class ForwardFallElbowEngine(Engine):
     def step(
         self, row: np.ndarray, params: np.ndarray, action: Any, obs: np.ndarray, out: np.ndarray
     ) -> None:
-        tk.task_step(params, self.task, row, action[0], action[1], obs, out)
+        tk.task_step(params, self.task, row, *action, *self._pad, obs, out)
 
     def step_batch(
         self,
@@ -324,11 +375,21 @@ straight, muscles at rest, rotating at the stumble rate (26) of ``v0`` computed 
 model's own moment of inertia about the feet.
 
 ## Action Space
-``Box(-1, 1, (2,), float32)``: net activations (excitations) of the shoulder and the elbow.
-action[0] > 0 excites the shoulder flexors (raising the arms forward), < 0 the extensors;
-action[1] > 0 excites the elbow flexors (bending the elbow), < 0 the extensors (triceps,
-which resist the elbow's buckling under load). Values outside [-1, 1] are clipped, NaN
-raises. With ``elbow_locked=True`` action[1] is ignored.
+``actuation="net"`` (the default): ``Box(-1, 1, (2,), float32)``, net activations
+(excitations) of the shoulder and the elbow. action[0] > 0 excites the shoulder flexors
+(raising the arms forward), < 0 the extensors; action[1] > 0 excites the elbow flexors
+(bending the elbow), < 0 the extensors (triceps, which resist the elbow's buckling under
+load); agonist and antagonist are never excited together. With ``elbow_locked=True``
+action[1] is ignored.
+
+``actuation="excitations"``: ``Box(-1, 1, (4,), float32)``, the excitations of the shoulder
+flexors, shoulder extensors, elbow flexors and elbow extensors, each (a + 1) / 2 in [0, 1]
+(a zero action excites every group by half), so that a policy can co-contract as people do
+before an impact (Borrelli et al. 2019; the documented strategies of
+``fallenv.physics.elbow.strategies`` need it). With ``elbow_locked=True`` the elbow's two
+are ignored.
+
+Values outside [-1, 1] are clipped, NaN raises.
 
 ## Observation Space
 ``Box(float32)``, each value clipped into its bounds:
@@ -341,7 +402,8 @@ peak_{t-1}) / W`` (an episode's sum is -peak F_y / W, both hands), ``reward_impa
 -impact_penalty x v / 0.5 m/s`` on the step the trunk first touches the floor at speed v
 (so ``impact_penalty`` body weights at DeGoede & Ashton-Miller's (2003) failed-arrest line,
 more the faster it lands, nothing for a gentle touch), ``reward_effort =
--effort_cost_weight x |action|^2``.
+-effort_cost_weight x |action|^2`` (net actuation; with four excitations, the sum of their
+squares, in [0, 4]).
 
 ## Episode End
 Terminated when the fall is **arrested** (hands or trunk on the floor, body 1 slower than
@@ -380,7 +442,12 @@ is == to itself, for check_env; plain NaN in the vector infos).
 
 ## Version History
 - v0: first release. 0.2.0 added ``arrest_body_rate`` (body 1's threshold, which was
-  ``arrest_rate``'s; the same 0.5 rad/s by default).
+  ``arrest_rate``'s; the same 0.5 rad/s by default), ``actuation`` (the default ``net`` is
+  v0's action), ``start`` and drawn ``surface`` tuples; its default ``control_dt`` went from
+  10 ms to 2 ms (one RK4 substep per step), the period at which the arrests of the documented
+  strategies no longer depend on it (at 10 ms up to 23 % of the envelope's outcomes differed
+  from those at 1 ms), and ``effort_cost_weight``'s from 1e-3 to 2e-4, the same cost per
+  second of fall.
 
 ## References
 de Leva P. (1996) J Biomech 29:1223-1230; DeGoede K.M., Ashton-Miller J.A. (2002) J Biomech
@@ -406,8 +473,12 @@ class ForwardFallElbowEnv(FallEnv):
 
     @property
     def model(self) -> ElbowModelParameters:
-        """The ``ElbowModelParameters`` of these arguments (on the surface's default ground)."""
-        return self.engine.model
+        """The ``ElbowModelParameters`` of the current episode's start and surface (on the
+        surface's default ground); before the first reset, of the first choices."""
+        e = self.engine
+        if self.scenario is None:
+            return e.model
+        return e.models[(self.scenario.start, self.scenario.surface)]
 
 
 class ForwardFallElbowVectorEnv(FallVectorEnv):

@@ -2,7 +2,8 @@
 
 No Gymnasium here. A task row is the elbow model's state row (``fallenv.physics.elbow.state``)
 followed by ``TASK_FIELDS``; ``task_step`` advances the physics one control period under the
-agent's two net activations and scores it, the single and the batched environments both call it.
+agent's action (two net activations, or the four muscle groups' excitations: ``ACTUATIONS``) and
+scores it, the single and the batched environments both call it.
 
 The reward has the structure of ``ForwardFall-v0``'s: the increase of the running peak of the
 hands' vertical force in body weights, an effort cost, and a trunk-impact penalty, here growing
@@ -35,8 +36,8 @@ TASK_FIELDS: tuple[tuple[str, str], ...] = (
     ("arrest_timer", "s, how long the body has been at rest on its hands or trunk"),
     ("arrested", "flag: the fall was arrested"),
     ("failed_arrest", "flag: the torso landed faster than failed_speed"),
-    ("last_shoulder", "the last action's shoulder net activation, in [-1, 1]"),
-    ("last_elbow", "the last action's elbow net activation, in [-1, 1]"),
+    ("last_shoulder", "the last action's shoulder net excitation (flexors - extensors)"),
+    ("last_elbow", "the last action's elbow net excitation (flexors - extensors)"),
 )
 """(name, meaning) of the task's fields, after the elbow model's fields of a row."""
 
@@ -78,6 +79,15 @@ Out = layout("ElbowOut", tuple((name, "") for name in OUTPUTS))
 OUT_SIZE = len(Out)
 
 
+ACTUATIONS = ("net", "excitations")
+"""``net``: two values, the shoulder's and the elbow's net activation (a positive value excites
+the flexors, a negative one the extensors, never both); ``excitations``: four values, one per
+muscle group, excitation = (a + 1) / 2, so that agonist and antagonist can co-contract."""
+
+ACTION_SIZES = {"net": 2, "excitations": 4}
+"""Values of an action, by actuation."""
+
+
 class Task(NamedTuple):
     """Constants of the task: the environment's arguments of these names (SI units; see
     ``ForwardFallElbowEnv`` for their meaning), ``n_sub``, ``body_weight`` and
@@ -95,6 +105,9 @@ class Task(NamedTuple):
     arrest_body_rate: float
     arrest_rate: float
     elbow_locked: bool
+    four_excitations: bool
+    """The action gives the four excitations (``actuation="excitations"``), not two net
+    activations."""
 
 
 @kernel
@@ -162,14 +175,23 @@ def observation(params: np.ndarray, task: Task, row: np.ndarray, obs: np.ndarray
 
 
 @kernel
-def excitations(action0: float, action1: float, locked: bool) -> tuple:
-    """The model's six controls of a net-activation action: a positive shoulder value excites the
-    shoulder flexors, a negative one the extensors (likewise at the elbow: positive flexes);
-    no external torques. With the elbow locked its muscles stay unexcited."""
-    a0, a1 = _clip(action0, -1.0, 1.0), _clip(action1, -1.0, 1.0)
-    if locked:
-        a1 = 0.0
-    return max(a0, 0.0), max(-a0, 0.0), max(a1, 0.0), max(-a1, 0.0), 0.0, 0.0
+def excitations(task: Task, a0: float, a1: float, a2: float, a3: float) -> tuple:
+    """The model's six controls of an action: excitations of the shoulder flexors, shoulder
+    extensors, elbow flexors and elbow extensors, then zero external torques.
+
+    Net actuation (a0, a1; a2, a3 unused): a positive shoulder value excites the shoulder
+    flexors, a negative one the extensors (likewise at the elbow: positive flexes). Four
+    excitations: e_k = (a_k + 1) / 2. With the elbow locked its muscles stay unexcited.
+    """
+    a0, a1 = _clip(a0, -1.0, 1.0), _clip(a1, -1.0, 1.0)
+    if task.four_excitations:
+        e0, e1 = 0.5 * (a0 + 1.0), 0.5 * (a1 + 1.0)
+        e2, e3 = 0.5 * (_clip(a2, -1.0, 1.0) + 1.0), 0.5 * (_clip(a3, -1.0, 1.0) + 1.0)
+    else:
+        e0, e1, e2, e3 = max(a0, 0.0), max(-a0, 0.0), max(a1, 0.0), max(-a1, 0.0)
+    if task.elbow_locked:
+        e2, e3 = 0.0, 0.0
+    return e0, e1, e2, e3, 0.0, 0.0
 
 
 @kernel
@@ -199,18 +221,27 @@ def update_task_state(task: Task, row: np.ndarray, impact_before: bool) -> float
 
 @kernel
 def reward(
-    task: Task, row: np.ndarray, prev_peak: float, a0: float, a1: float, impact_speed: float
+    task: Task, row: np.ndarray, prev_peak: float, effort: float, impact_speed: float
 ) -> tuple[float, float, float]:
     """(reward_peak, reward_impact, reward_effort) of the step that led to ``row``.
 
     reward_peak = -(increase of the running peak of the hands' F_y) / W; reward_impact =
     -impact_penalty x (torso impact speed / failed_speed) on the step the trunk first touches
     (so impact_penalty body weights at the failed-arrest line, more the faster it lands);
-    reward_effort = -effort_cost_weight x (a0^2 + a1^2).
+    reward_effort = -effort_cost_weight x ``effort`` (``effort_of``).
     """
     reward_peak = -(row[TaskField.PEAK_HAND_FY] - prev_peak) / task.body_weight
     reward_impact = -task.impact_penalty * impact_speed / task.failed_speed
-    return reward_peak, reward_impact, -task.effort_cost_weight * (a0 * a0 + a1 * a1)
+    return reward_peak, reward_impact, -task.effort_cost_weight * effort
+
+
+@kernel
+def effort_of(task: Task, a0: float, a1: float, u: tuple) -> float:
+    """The squared action: a0^2 + a1^2 of net activations (the elbow's 0 when locked), the sum
+    of the four squared excitations of ``u`` (``excitations``) otherwise."""
+    if task.four_excitations:
+        return u[0] * u[0] + u[1] * u[1] + u[2] * u[2] + u[3] * u[3]
+    return a0 * a0 + a1 * a1
 
 
 @kernel
@@ -236,23 +267,29 @@ def task_step(
     row: np.ndarray,
     a0: float,
     a1: float,
+    a2: float,
+    a3: float,
     obs: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """Advance one control period under the net activations (a0, a1) and score it into ``out``.
+    """Advance one control period under the action (a0, a1: net activations; or a0..a3: the
+    four excitations, ``ACTUATIONS``) and score it into ``out``.
 
     ``params``: the model's ``ElbowModelParameters.vector()`` (its ground patched per episode).
     """
-    a1 = 0.0 if task.elbow_locked else a1
-    row[TaskField.LAST_SHOULDER], row[TaskField.LAST_ELBOW] = a0, a1
+    if task.elbow_locked and not task.four_excitations:
+        a1 = 0.0
+    u = excitations(task, a0, a1, a2, a3)
+    row[TaskField.LAST_SHOULDER], row[TaskField.LAST_ELBOW] = u[0] - u[1], u[2] - u[3]
     prev_peak = row[TaskField.PEAK_HAND_FY]
     if np.isnan(prev_peak):
         prev_peak = 0.0
     impact_before = not np.isnan(row[TaskField.TRUNK_IMPACT_TIME])
-    controls = np.array(excitations(a0, a1, task.elbow_locked))
+    controls = np.array(u)
     out[Out.STATUS] = _advance(unpack(params), row, controls, task.physics_dt, task.n_sub)
     speed = update_task_state(task, row, impact_before)
-    reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, a0, a1, speed)
+    effort = effort_of(task, a0, a1, u)
+    reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, effort, speed)
     terminated, truncated = termination(task, row)
     out[Out.REWARD_PEAK] = reward_peak
     out[Out.REWARD_IMPACT] = reward_impact
@@ -281,6 +318,10 @@ def task_step_batch(
     obs: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """``task_step`` for every row, in parallel (``params``: one model vector per row)."""
+    """``task_step`` for every row, in parallel (``params``: one model vector per row;
+    ``actions``: (n, 2) net activations or (n, 4) excitations)."""
+    four = actions.shape[1] == 4
     for i in prange(rows.shape[0]):
-        task_step(params[i], task, rows[i], actions[i, 0], actions[i, 1], obs[i], out[i])
+        a2 = actions[i, 2] if four else 0.0
+        a3 = actions[i, 3] if four else 0.0
+        task_step(params[i], task, rows[i], actions[i, 0], actions[i, 1], a2, a3, obs[i], out[i])

@@ -318,6 +318,38 @@ class ChainParameters:
         return cls.from_segments(body1, upper, fore)
 
     @classmethod
+    def kneeling(
+        cls, sex: str = "male", height: float | None = None, mass: float | None = None
+    ) -> ChainParameters:
+        """The de Leva subject of ``de_leva`` kneeling upright: body 1 pivots at the knees.
+
+        ASSUMPTIONS: body 1 is head, trunk and thighs stacked straight (hips held extended),
+        the knee joint centre at floor level, the shanks and feet at rest on the floor (not
+        part of the chain, so the chain's mass is less than the subject's); arms as standing.
+        The shoulder height, trunk + thigh, is 1.03 m for the mean man: DeGoede &
+        Ashton-Miller's (2002) "1-m shoulder height".
+        """
+        check_choice("sex", sex, SEXES)
+        height = (
+            DE_LEVA_LENGTHS[sex]["stature"] if height is None else check_positive("height", height)
+        )
+        mass = DE_LEVA_MASS[sex] if mass is None else check_positive("mass", mass)
+        parts = [scaled_segment(sex, "head", height, mass, False),
+                 scaled_segment(sex, "trunk", height, mass, False),
+                 scaled_segment(sex, "thigh", height, mass, True)]  # fmt: skip
+        top = sum(s.l for s in parts)
+        layers = []  # (mass, height of the centre of mass above the knees, inertia about it)
+        for s in parts:
+            layers.append((s.m, top - s.a, s.I))
+            top -= s.l
+        m1 = sum(m for m, _, _ in layers)
+        a1 = sum(m * y for m, y, _ in layers) / m1
+        i1 = sum(i + m * (y - a1) ** 2 for m, y, i in layers)
+        _, upper, fore = de_leva_segments(sex, height, mass)
+        body1 = Segment(m=m1, l=parts[1].l + parts[2].l, a=a1, I=i1)
+        return cls.from_segments(body1, upper, fore)
+
+    @classmethod
     def from_segments(
         cls, body1: Segment, upper_arms: Segment, forearms: Segment, **damping: float
     ) -> ChainParameters:

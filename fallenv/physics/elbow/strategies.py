@@ -180,23 +180,29 @@ def _antagonists(drive: float, tone: float) -> tuple[float, float]:
     return min(tone + max(drive, 0.0), 1.0), min(tone + max(-drive, 0.0), 1.0)
 
 
+def elbow_excitations(s: Strategy, c: Chain, row: np.ndarray) -> tuple[float, float]:
+    """(flexors, extensors): the elbow's excitations of the strategy at the row's state, its
+    target held under the co-contraction that starts as the landing nears (``controls``)."""
+    phi3, dphi3 = row[Field.PHI3], row[Field.DPHI3]
+    touched = not math.isnan(row[Field.TOUCHDOWN_TIME])
+    near = touched or time_to_contact(c, row) < CO_CONTRACTION_LEAD
+    tone = s.co_contraction if near else 0.0
+    # Positive: the elbow is more flexed than its target (or flexing): the extensors push back.
+    elbow = ELBOW_GAIN * (phi3 - elbow_target(s, row[Field.T], row[Field.TOUCHDOWN_TIME]))
+    elbow += ELBOW_DAMPING * dphi3
+    extensors, flexors = _antagonists(elbow, tone)
+    return flexors, extensors
+
+
 def controls(s: Strategy, c: Chain, row: np.ndarray) -> np.ndarray:
     """The six controls of ``advance`` for the strategy at the row's state: excitations of
     shoulder flexors, shoulder extensors, elbow flexors, elbow extensors, then zero external
     torques. ``c``: the model's ``Chain`` (``ChainParameters.record()``)."""
     u = np.zeros(6)
-    t = row[Field.T]
-    if t < REACTION_TIME:
+    if row[Field.T] < REACTION_TIME:
         return u
-    phi3, dphi3 = row[Field.PHI3], row[Field.DPHI3]
-    shoulder = SHOULDER_GAIN * (shoulder_target(c, phi3) - row[Field.PHI2])
+    shoulder = SHOULDER_GAIN * (shoulder_target(c, row[Field.PHI3]) - row[Field.PHI2])
     shoulder -= SHOULDER_DAMPING * row[Field.DPHI2]
     u[0], u[1] = _antagonists(shoulder, 0.0)
-    touched = not math.isnan(row[Field.TOUCHDOWN_TIME])
-    near = touched or time_to_contact(c, row) < CO_CONTRACTION_LEAD
-    tone = s.co_contraction if near else 0.0
-    # Positive: the elbow is more flexed than its target (or flexing): the extensors push back.
-    elbow = ELBOW_GAIN * (phi3 - elbow_target(s, t, row[Field.TOUCHDOWN_TIME]))
-    elbow += ELBOW_DAMPING * dphi3
-    u[3], u[2] = _antagonists(elbow, tone)
+    u[2], u[3] = elbow_excitations(s, c, row)
     return u
