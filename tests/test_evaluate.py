@@ -226,7 +226,46 @@ def test_envelope_evaluation_of_the_baselines(tmp_path):
     text = (tmp_path / "env" / "envelope.md").read_text()
     for agent in by_agent:
         assert f"## {agent}, by cell" in text
-    assert "v0 [1.0, 1.5] | stiff or damped | consistent | non-adhesive" in text
+    assert "| v0 [1.0, 1.5], stiff or damped, consistent, non-adhesive |" in text
+    _assert_tables_are_rectangular(text)
+
+
+def _assert_tables_are_rectangular(text: str) -> None:
+    """Every row of every Markdown table has its header's number of columns."""
+    width = None
+    for line in text.splitlines():
+        if not line.startswith("|"):
+            width = None
+            continue
+        cells = line.count("|")
+        width = cells if width is None else width
+        assert cells == width, line
+
+
+def test_elbow_envelope_plays_the_strategies_on_every_cell(tmp_path):
+    """The elbow model's envelope (its own config: four excitations, both starts, both
+    surfaces): the strategies and the profile on every cell, each fall on its cell's start and
+    surface (read back from the environment's scenario)."""
+    import csv
+
+    from train.common.config import ROOT
+    from train.common.scenarios import elbow_envelope_cells
+
+    rows = evaluation.evaluate_envelope(
+        [], out=tmp_path / "env", falls_per_cell=1, env_id="ForwardFallElbow-v0",
+        config=ROOT / "configs" / "elbow.yaml",
+    )  # fmt: skip
+    agents_ = {r["agent"] for r in rows}
+    assert {"passive", "exponential", "natural", "stiff_arm", "soft"} == agents_
+    n_cells = len(elbow_envelope_cells())
+    assert len(rows) == len(agents_) * (n_cells + 1)
+    with open(tmp_path / "env" / "envelope_episodes.csv") as f:
+        falls = list(csv.DictReader(f))
+    for f in falls:
+        assert f["cell"].startswith(f"{f['start']} | {f['surface']} | v0 "), f
+    text = (tmp_path / "env" / "envelope.md").read_text()
+    _assert_tables_are_rectangular(text)
+    assert "8 cells (starts x surfaces x v0 bins)" in text
 
 
 @pytest.mark.parametrize(

@@ -4,6 +4,7 @@
     python train/evaluate.py --envelope RUN [...] [--falls-per-cell N] [--optimal]
     python train/evaluate.py --envelope --out DIR        # the baselines alone
     python train/evaluate.py --env ForwardFallElbow-v0 --out DIR   # another model's baselines
+    python train/evaluate.py --envelope --config configs/elbow.yaml --out DIR  # the elbow's
 
 The runs may be of any registered environment (all of one, with one training distribution);
 the agents are those that support it (``agents.AGENTS``). Held-out set: ``--scenarios`` falls
@@ -25,7 +26,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
-from train.common.config import RUNS
+from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import (
     InputError,
     check_inputs,
@@ -42,6 +43,9 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--out", default=None, help="output folder (default: the first run)")
     p.add_argument("--env", default=None, metavar="ID",
                    help="the environment, for baselines alone (runs: theirs)")  # fmt: skip
+    p.add_argument("--config", default=str(DEFAULT_CONFIG),
+                   help="for baselines alone: the training config whose --env section (default "
+                        "its first) gives the environment's arguments")  # fmt: skip
     p.add_argument("--scenarios", type=int, default=N_SCENARIOS, help="held-out set size")
     p.add_argument("--which", choices=("final", "best"), default="final", help="PPO model")
     p.add_argument("--no-gif", action="store_true")
@@ -72,11 +76,12 @@ def main(argv: list[str] | None = None) -> None:
         count, option = args.scenarios, "--scenarios"
     out = Path(args.out) if args.out else None
     try:  # every input before the minutes of work (the optimal agent's search)
-        check_inputs(runs, out, count, args.which, option, args.env)
+        check_inputs(runs, out, count, args.which, option, args.env, Path(args.config))
     except InputError as e:
         p.error(str(e))
     common = {"agent_kwargs": {"optimal": {"cem": cem}} if cem is not None else None,
-              "cache": Path(args.cache), "env_id": args.env}  # fmt: skip
+              "cache": Path(args.cache), "env_id": args.env,
+              "config": Path(args.config)}  # fmt: skip
     try:
         if args.envelope:
             evaluate_envelope(runs, out, args.falls_per_cell, args.which, optimal=args.optimal,

@@ -25,15 +25,16 @@ from train.common.plots import (
 from train.common.reports import envelope_markdown, markdown_table, write_episodes, write_rows
 from train.common.runner import make_agents, make_env, play_agents, run_episode
 from train.common.scenarios import (
+    ENVELOPES,
     FALLS_PER_CELL,
     HELDOUT_SEED,
     N_SCENARIOS,
-    envelope_scenarios,
+    envelope_for,
     heldout_scenarios,
 )
 
-ENVELOPE_IDS = ("ForwardFall-v0", "ForwardFall-v1")
-"""The environments the envelope's cells are made for (v0, ground, equations, adhesion)."""
+ENVELOPE_IDS = tuple(i for e in ENVELOPES for i in e.ids)
+"""The environments with an envelope of stratified cells (``train/common/scenarios.py``)."""
 
 
 class InputError(ValueError):
@@ -55,9 +56,10 @@ def check_inputs(
     which: str = "final",
     count_option: str = "--scenarios",
     env_id: str | None = None,
+    config: Path = DEFAULT_CONFIG,
 ) -> tuple[str, dict[str, Any]]:
     """Check every input before any work; (env id, env arguments) the runs share (with no run:
-    ``env_id``'s, default ForwardFall-v0, from the default config). Creates nothing.
+    ``env_id``'s section of ``config``; no ``env_id``: the file's first). Creates nothing.
 
     ``count_option`` names ``n_scenarios`` in errors (``--falls-per-cell`` for the envelope)."""
     if n_scenarios < 1:
@@ -88,8 +90,11 @@ def check_inputs(
         raise InputError(f"--out {target}: exists and is not a folder")
     if trained:
         return trained[0]
-    env_id = env_id or "ForwardFall-v0"
-    return env_id, default_env_kwargs(env_id)
+    try:
+        cfg = load(config, env_id=env_id)
+    except ConfigError as e:
+        raise InputError(str(e)) from None
+    return cfg.env_id, cfg.env_arguments()
 
 
 def _has_baseline_mode(env_id: str) -> bool:
@@ -110,6 +115,7 @@ def evaluate_runs(
     agent_kwargs: dict[str, dict] | None = None,
     cache: Path | None = None,
     env_id: str | None = None,
+    config: Path = DEFAULT_CONFIG,
 ) -> list[dict]:
     """Every agent that supports the runs' environment (PPO from each run, pooled) on the
     held-out set; writes the outputs and returns the summary rows.
@@ -122,7 +128,7 @@ def evaluate_runs(
     runs = [Path(r) for r in runs]
     n_scenarios = N_SCENARIOS if n_scenarios is None else n_scenarios
     env_id, env_kwargs = check_inputs(
-        runs, Path(out) if out else None, n_scenarios, which, env_id=env_id
+        runs, Path(out) if out else None, n_scenarios, which, env_id=env_id, config=config
     )
     if out is None and not runs:
         raise InputError("--out: needed when no run is given")
@@ -131,7 +137,9 @@ def evaluate_runs(
     env = make_env(env_id, **env_kwargs)
     body_weight = env.engine.body_weight
 
-    policies, searched, ppo_names = make_agents(env_id, runs, which, agent_kwargs)
+    policies, searched, ppo_names = make_agents(
+        env_id, runs, which, agent_kwargs, config=env.config
+    )
     # One search over all the falls (the held-out set is small).
     episodes = play_agents(env, scenarios, policies, searched, [range(len(scenarios))],
                            cache=cache)  # fmt: skip
@@ -189,6 +197,7 @@ def evaluate_envelope(
     agent_kwargs: dict[str, dict] | None = None,
     cache: Path | None = None,
     env_id: str | None = None,
+    config: Path = DEFAULT_CONFIG,
 ) -> list[dict]:
     """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
 
@@ -198,23 +207,32 @@ def evaluate_envelope(
     """
     runs = [Path(r) for r in runs]
     env_id, env_kwargs = check_inputs(
-        runs, Path(out) if out else None, falls_per_cell, which, "--falls-per-cell", env_id
+        runs,
+        Path(out) if out else None,
+        falls_per_cell,
+        which,
+        "--falls-per-cell",
+        env_id,
+        config,
     )
-    if env_id not in ENVELOPE_IDS:
+    envelope = envelope_for(env_id)
+    if envelope is None:
         raise InputError(
-            f"--envelope: its cells are ForwardFall's (v0, ground, equations, adhesion), not "
-            f"{env_id}'s; evaluate {env_id} on the held-out set"
+            f"--envelope: {env_id} has no envelope (those of {', '.join(ENVELOPE_IDS)}); "
+            f"evaluate {env_id} on the held-out set"
         )
     if out is None and not runs:
         raise InputError("--out: needed when no run is given")
     out = Path(out) if out else runs[0] / "envelope"
-    cells = envelope_scenarios(falls_per_cell)
+    cells = envelope.scenarios(falls_per_cell)
     scenarios = [fall for _, falls in cells for fall in falls]
     labels = [cell.label for cell, falls in cells for _ in falls]
     env = make_env(env_id, **env_kwargs)
     body_weight = env.engine.body_weight
 
-    policies, searched, ppo_names = make_agents(env_id, runs, which, agent_kwargs, optimal)
+    policies, searched, ppo_names = make_agents(
+        env_id, runs, which, agent_kwargs, optimal, env.config
+    )
     cell_falls, first = [], 0
     for _, falls in cells:  # one cached search per cell: an interrupted search resumes
         cell_falls.append(range(first, first + len(falls)))
@@ -228,14 +246,13 @@ def evaluate_envelope(
     for name, eps in groups.items():
         for cell, _ in cells:
             row = summarise([e for e in eps if e.cell == cell.label], body_weight)
-            rows.append({"agent": name, "cell": cell.label, "v0_bin": cell.v0_label,
-                         "ground": cell.ground, "dynamics": cell.dynamics,
-                         "adhesive": cell.adhesive, **_without(row, "agent")})  # fmt: skip
+            rows.append({"agent": name, "cell": cell.label, **cell.columns(),
+                         **_without(row, "agent")})  # fmt: skip
         overall = _without(summarise(eps, body_weight), "agent")
-        rows.append({"agent": name, "cell": "overall", "v0_bin": "all", "ground": "all",
-                     "dynamics": "all", "adhesive": "all", **overall})  # fmt: skip
+        everything = dict.fromkeys(cells[0][0].columns(), "all")
+        rows.append({"agent": name, "cell": "overall", **everything, **overall})
     extra = comparisons(groups, "ppo" if ppo_names else None)
-    text = envelope_markdown(rows, extra, falls_per_cell, env_kwargs)
+    text = envelope_markdown(rows, extra, falls_per_cell, env_kwargs, envelope)
     print(text)
     out.mkdir(parents=True, exist_ok=True)
     (out / "envelope.md").write_text(text)

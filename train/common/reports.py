@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from train.common.runner import Episode
-from train.common.scenarios import ENVELOPE_ENTROPY, envelope_cells
+from train.common.scenarios import ENVELOPES, Envelope
 
 
 def _f(x: float, fmt: str = ".0f", suffix: str = "") -> str:
@@ -38,7 +38,11 @@ def markdown_table(rows: list[dict], extra: list[str]) -> str:
 
 
 def envelope_markdown(
-    rows: list[dict], extra: list[str], falls_per_cell: int, env_kwargs: dict
+    rows: list[dict],
+    extra: list[str],
+    falls_per_cell: int,
+    env_kwargs: dict,
+    envelope: Envelope = ENVELOPES[0],
 ) -> str:
     """The overall table (one row per agent), then each agent's table of cells."""
     head = (
@@ -48,6 +52,7 @@ def envelope_markdown(
     )
 
     def line(first: str, r: dict) -> str:
+        first = first.replace(" | ", ", ")  # a cell's label, not the table's columns
         return (
             f"| {first} | {r['n']} | {100 * r['arrest_rate']:.0f} % | "
             f"{100 * r['trunk_impact_rate']:.0f} % | {_f(r['median_N'])} / "
@@ -64,10 +69,9 @@ def envelope_markdown(
     for agent in dict.fromkeys(r["agent"] for r in rows):
         parts += [f"\n## {agent}, by cell\n\n", head.format(first="cell")]
         parts += [line(r["cell"], r) for r in rows if r["agent"] == agent]
-    n_cells = len(envelope_cells())
     parts.append(
-        f"\nHeld-out envelope: {n_cells} cells (v0 bins x grounds x dynamics x adhesion), "
-        f"{falls_per_cell} falls each, drawn from numpy SeedSequence({ENVELOPE_ENTROPY:#x}) "
+        f"\nHeld-out envelope: {envelope.description}, "
+        f"{falls_per_cell} falls each, drawn from numpy SeedSequence({envelope.entropy:#x}) "
         "(disjoint from every training seed). Peak statistics are over the falls each agent "
         "arrests ('-': none); IQM = interquartile mean; the impact speed is over the falls "
         f"that end on the trunk. Environment: {env_kwargs}.\n"
@@ -77,8 +81,8 @@ def envelope_markdown(
 
 EPISODE_COLUMNS = (
     "agent", "scenario", "cell", "v0", "ground_stiffness", "ground_damping", "dynamics",
-    "adhesive", "peak_force_y", "touchdown_time", "arrested", "trunk_impact",
-    "trunk_impact_speed",
+    "adhesive", "start", "surface", "peak_force_y", "touchdown_time", "arrested",
+    "trunk_impact", "trunk_impact_speed",
 )  # fmt: skip
 """Columns of ``episodes.csv`` (one row per fall and agent; SI units)."""
 
@@ -92,7 +96,7 @@ def write_episodes(path: Path, episodes: dict[str, list[Episode]]) -> None:
             for e in eps:
                 w.writerow([
                     name, e.scenario, e.cell, e.v0, e.ground_stiffness, e.ground_damping,
-                    e.dynamics, e.adhesive,
+                    e.dynamics, e.adhesive, e.start, e.surface,
                     e.peak_force_y, e.touchdown_time, e.arrested, e.trunk_impact,
                     e.trunk_impact_speed,
                 ])  # fmt: skip

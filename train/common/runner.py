@@ -41,6 +41,10 @@ class Episode:
     """the equations the fall ran with, where the model has a choice (drawn by the reset)."""
     adhesive: bool | str = ""
     """whether its ground could pull, where the model has the choice."""
+    start: str = ""
+    """the fall's start (the elbow model: ``release`` or ``kneeling``), where it has the choice."""
+    surface: str = ""
+    """the hands' surface (the elbow model: ``rigid`` or ``padded``), where it has the choice."""
     t: list[float] = field(default_factory=list, repr=False)
     force_y: list[float] = field(default_factory=list, repr=False)
     actions: list[Any] = field(default_factory=list, repr=False)
@@ -87,6 +91,8 @@ def run_episode(
         getattr(env.scenario, "ground_damping", math.nan),
         getattr(env.scenario, "dynamics", ""),
         getattr(env.scenario, "adhesive", ""),
+        getattr(env.scenario, "start", ""),
+        getattr(env.scenario, "surface", ""),
         t,
         fy,
         actions,
@@ -99,15 +105,17 @@ def make_agents(
     which: str = "final",
     agent_kwargs: dict[str, dict] | None = None,
     optimal: bool = True,
+    config: Any = None,
 ) -> tuple[list[tuple[str, Any]], list[tuple[str, Any]], list[str]]:
     """(agents played first, agents with a search, PPO's names): every registered agent that
-    supports ``env_id`` and needs no run folder (the optimal agent only if ``optimal``), then
-    PPO from each run (``ppo``, or ``ppo[i]`` for several)."""
+    supports ``env_id`` (in ``config``, the environment's arguments, if given) and needs no run
+    folder (the optimal agent only if ``optimal``), then PPO from each run (``ppo``, or
+    ``ppo[i]`` for several)."""
     agent_kwargs = agent_kwargs or {}
     policies: list[tuple[str, Any]] = []
     searched: list[tuple[str, Any]] = []
     for name in agents.AGENTS:
-        if agents.requires(name) or not agents.supports(name, env_id):
+        if agents.requires(name) or not agents.supports(name, env_id, config):
             continue
         if name == "optimal" and not optimal:
             continue

@@ -13,6 +13,7 @@ Each fall is a dict of reset options.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -85,6 +86,11 @@ class Cell:
         glue = "adhesive" if self.adhesive else "non-adhesive"
         return f"v0 {self.v0_label} | {self.ground} | {self.dynamics} | {glue}"
 
+    def columns(self) -> dict[str, Any]:
+        """What the cell fixes, as columns of the summary rows."""
+        return {"v0_bin": self.v0_label, "ground": self.ground, "dynamics": self.dynamics,
+                "adhesive": self.adhesive}  # fmt: skip
+
 
 def envelope_cells() -> list[Cell]:
     """Every cell, in a fixed order (cell i draws from the i-th child of the seed sequence)."""
@@ -127,3 +133,99 @@ def envelope_scenarios(
                           "dynamics": cell.dynamics, "adhesive": cell.adhesive})  # fmt: skip
         out.append((cell, falls))
     return out
+
+
+# --- the elbow model's envelope -------------------------------------------------------------------
+
+ELBOW_ENVELOPE_ENTROPY = 0x5E1B_0A7D_33C2_49F8_8B16_D0E4_27A9_C35F
+"""Entropy of the elbow envelope's ``SeedSequence``: above 2**32, so disjoint from every
+training stream, as ``ENVELOPE_ENTROPY``."""
+ELBOW_V0_BINS: tuple[tuple[float, float, str], ...] = (
+    (0.0, 0.5, "[0, 0.5)"),
+    (0.5, 1.0, "[0.5, 1.0]"),
+)
+"""m/s, the elbow envelope's bins of v0: a release from the lean (v0 near 0) up to a stumble of 1
+m/s."""
+ELBOW_STARTS = ("release", "kneeling")
+ELBOW_SURFACES = ("rigid", "padded")
+
+
+@dataclass(frozen=True)
+class ElbowCell:
+    """One cell of the elbow envelope: a start, a surface and a bin of v0 (m/s)."""
+
+    start: str
+    surface: str
+    v0: tuple[float, float]
+    v0_label: str
+
+    @property
+    def label(self) -> str:
+        return f"{self.start} | {self.surface} | v0 {self.v0_label}"
+
+    def columns(self) -> dict[str, Any]:
+        """What the cell fixes, as columns of the summary rows."""
+        return {"start": self.start, "surface": self.surface, "v0_bin": self.v0_label}
+
+
+def elbow_envelope_cells() -> list[ElbowCell]:
+    """Every cell, in a fixed order (cell i draws from the i-th child of the seed sequence)."""
+    return [ElbowCell(start, surface, (lo, hi), label)
+            for start in ELBOW_STARTS for surface in ELBOW_SURFACES
+            for lo, hi, label in ELBOW_V0_BINS]  # fmt: skip
+
+
+def elbow_envelope_scenarios(
+    falls_per_cell: int, entropy: int = ELBOW_ENVELOPE_ENTROPY
+) -> list[tuple[ElbowCell, list[dict]]]:
+    """Each cell and the reset options of its falls (start, surface, v0 drawn uniformly in the
+    cell's bin; the surface's own ground), seeded as ``envelope_scenarios``."""
+    cells = elbow_envelope_cells()
+    streams = np.random.SeedSequence(entropy).spawn(len(cells))
+    out = []
+    for cell, stream in zip(cells, streams, strict=True):
+        rng = np.random.default_rng(stream)
+        falls = [{"v0": float(rng.uniform(*cell.v0)), "start": cell.start,
+                  "surface": cell.surface} for _ in range(falls_per_cell)]  # fmt: skip
+        out.append((cell, falls))
+    return out
+
+
+def elbow_envelope_falls(n: int, entropy: int = ELBOW_ENVELOPE_ENTROPY) -> list[dict]:
+    """n falls of the elbow envelope spread evenly over its cells (the first cells get one more
+    when n is not a multiple of their number)."""
+    cells = elbow_envelope_cells()
+    per_cell = -(-n // len(cells))
+    drawn = elbow_envelope_scenarios(per_cell, entropy)
+    falls = [f for k in range(per_cell) for _, fs in drawn for f in fs[k : k + 1]]
+    return falls[:n]
+
+
+# --- which envelope an environment has ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Envelope:
+    """The stratified held-out falls of some environments: its cells and how they are drawn."""
+
+    ids: tuple[str, ...]
+    """The registered environments whose reset options the falls are."""
+    scenarios: Callable[[int], list[tuple[Any, list[dict]]]]
+    """falls per cell -> each cell and its falls' reset options."""
+    description: str
+    """The cells in a few words (the report's note)."""
+    entropy: int
+    """The ``SeedSequence`` entropy the falls are drawn from."""
+
+
+ENVELOPES = (
+    Envelope(("ForwardFall-v0", "ForwardFall-v1"), envelope_scenarios,
+             "36 cells (v0 bins x grounds x dynamics x adhesion)", ENVELOPE_ENTROPY),
+    Envelope(("ForwardFallElbow-v0",), elbow_envelope_scenarios,
+             "8 cells (starts x surfaces x v0 bins)", ELBOW_ENVELOPE_ENTROPY),
+)  # fmt: skip
+
+
+def envelope_for(env_id: str) -> Envelope | None:
+    """The envelope of ``env_id`` (None: it has none)."""
+    return next((e for e in ENVELOPES if env_id in e.ids), None)
