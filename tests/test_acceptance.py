@@ -76,3 +76,52 @@ def test_missing_optimal_is_refused(tmp_path):
     path = _write(tmp_path / "e.csv", [r for r in _falls({"ppo": 1.0}) if r[0] != "optimal"])
     with pytest.raises(SystemExit):
         acceptance.main([str(path)])
+
+
+def _elbow_falls(ppo_factor: float, n: int = 40) -> list[tuple]:
+    """The elbow model's evaluation without an optimum: stiff_arm arrests every fall at 1500 +
+    i N; natural arrests the even falls at 1000 + i N, soft the first half at 900 + i N; PPO
+    arrests every fall at ppo_factor x the best strategy's peak."""
+    rows = []
+    for i in range(n):
+        cell = "a" if i < n // 2 else "b"
+        peaks = {"stiff_arm": 1500 + i}
+        if i % 2 == 0:
+            peaks["natural"] = 1000 + i
+        if i < n // 2:
+            peaks["soft"] = 900 + i
+        for s in ("natural", "stiff_arm", "soft"):
+            ok = s in peaks
+            rows.append((s, i, cell, peaks.get(s, 0), ok, not ok, "" if ok else 1.5))
+        rows.append(("exponential", i, cell, 1600 + i, True, False, ""))
+        rows.append(("ppo", i, cell, ppo_factor * min(peaks.values()), True, False, ""))
+    return rows
+
+
+def test_best_strategy_is_the_lowest_arresting_peak_of_each_fall():
+    agents = acceptance.read(_write_rows(_elbow_falls(0.7)))
+    best = acceptance.best_strategy(agents)
+    assert best[0].peak == 900 and best[1].peak == 901  # soft, first half
+    assert best[22].peak == 1022 and best[23].peak == 1523  # natural (even) or stiff_arm
+
+
+def _write_rows(rows: list[tuple], path: Path | None = None) -> Path:
+    import tempfile
+
+    path = path or Path(tempfile.mkdtemp()) / "e.csv"
+    return _write(path, rows)
+
+
+@pytest.mark.parametrize(("factor", "ratio_holds"), [(0.7, True), (0.9, False)])
+def test_elbow_checks_against_the_best_strategy_and_leave_the_optimum_unmeasured(
+    tmp_path, factor, ratio_holds
+):
+    path = _write(tmp_path / "e.csv", _elbow_falls(factor))
+    assert acceptance.main([str(path)]) == 1  # the optimum's checks are not measured
+    with open(tmp_path / "acceptance.csv") as f:
+        rows = {r["check"]: r for r in csv.DictReader(f)}
+    ratio = rows["median PPO / best_strategy peak (both arrest), 95 % interval"]
+    assert ratio["value"].startswith(f"{factor:.3f}")
+    assert (ratio["passed"] == "True") is ratio_holds
+    text = (tmp_path / "acceptance.md").read_text()
+    assert "not measured" in text and "no optimum in this evaluation" in text

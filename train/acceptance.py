@@ -7,6 +7,13 @@ and agent; PPO's runs are ``ppo`` or ``ppo[0]``, ``ppo[1]``...) and writes ``acc
 ``acceptance.csv``.
 
 - A fall is **arrestable** when the optimal agent (the per-fall optimum) arrests it.
+- ForwardFallElbow-v0 (an evaluation with the strategies ``natural``, ``stiff_arm``, ``soft``)
+  has its own targets (``ELBOW``): its first baseline is ``best_strategy``, per fall the
+  strategy that arrests it with the lowest peak (where none arrests, the one whose trunk lands
+  slowest), and PPO's share of falls above the 2142-N fracture load is held to the optimum's +
+  2 points. Without an optimum (there is none yet for this model) the checks against it say
+  "not measured" (and do not pass), and the arrest rate is over the falls some other agent
+  arrests: a lower bound of the arrestable ones.
 - **Per seed**, on its own: the arrest rate on arrestable falls, the cells where it has a trunk
   impact although the optimum has none, the falls a baseline arrests and it does not, the
   median over the falls both arrest of its peak / the baseline's (``exponential``,
@@ -33,17 +40,39 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-BASELINES = ("exponential", "exponential_tuned")
-THRESHOLDS = {
-    "arrest_rate": 0.99,
-    "exponential": (0.85, 0.90),
-    "exponential_tuned": (0.90, 0.95),
-    "optimal_overall": 1.10,
-    "optimal_cell": 1.15,
-    "impact_speed_vs_optimal": 1.10,
-}
-"""The issue's acceptance numbers: (median, upper end of its 95 % interval) for the
-baselines' ratios."""
+
+@dataclass(frozen=True)
+class Targets:
+    """One environment's acceptance numbers: (median, upper end of its 95 % interval) for each
+    baseline's peak ratio, and the ratios to the optimum overall and in every cell."""
+
+    baselines: tuple[str, ...]
+    ratios: dict[str, tuple[float, float]]
+    optimal_overall: float
+    optimal_cell: float
+    arrest_rate: float = 0.99
+    impact_speed_vs_optimal: float = 1.10
+    fracture_points: float | None = None
+    """PPO's share above the fracture load at most the optimum's + this (None: not checked)."""
+
+
+PAPER = Targets(
+    ("exponential", "exponential_tuned"),
+    {"exponential": (0.85, 0.90), "exponential_tuned": (0.90, 0.95)},
+    1.10,
+    1.15,
+)
+ELBOW = Targets(("best_strategy", "exponential"), {"best_strategy": (0.80, 0.85)}, 1.10, 1.20,
+                fracture_points=0.02)  # fmt: skip
+"""The issues' targets: ForwardFall's envelope, and the elbow model's."""
+BASELINES = PAPER.baselines
+THRESHOLDS = {"arrest_rate": PAPER.arrest_rate, **PAPER.ratios,
+              "optimal_overall": PAPER.optimal_overall, "optimal_cell": PAPER.optimal_cell,
+              "impact_speed_vs_optimal": PAPER.impact_speed_vs_optimal}  # fmt: skip
+STRATEGIES = ("natural", "stiff_arm", "soft")
+"""The elbow model's documented strategies (``agents/strategies.py``)."""
+FRACTURE_LOAD = 2142.0
+"""N per wrist, Burkhart et al. (2012)."""
 N_BOOT = 2000
 
 
@@ -73,6 +102,21 @@ def read(path: Path) -> dict[str, dict[int, Fall]]:
             )
             by_agent[row["agent"]][fall.scenario] = fall
     return dict(by_agent)
+
+
+def best_strategy(agents: dict[str, dict[int, Fall]]) -> dict[int, Fall]:
+    """Per fall, the strategy that arrests it with the lowest peak; where none arrests, the one
+    whose trunk lands slowest."""
+    present = [agents[s] for s in STRATEGIES if s in agents]
+    best = {}
+    for i in present[0]:
+        falls = [a[i] for a in present]
+        arrested = [f for f in falls if f.arrested]
+        if arrested:
+            best[i] = min(arrested, key=lambda f: f.peak)
+        else:
+            best[i] = min(falls, key=lambda f: f.speed if math.isfinite(f.speed) else math.inf)
+    return best
 
 
 def ratio_array(a: dict[int, Fall], b: dict[int, Fall], falls: list[int]) -> np.ndarray:
@@ -140,8 +184,69 @@ def _ok(flag: bool) -> str:
     return "yes" if flag else "**no**"
 
 
-def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]]) -> tuple:
-    """Markdown lines and CSV rows of one seed's acceptance."""
+def seed_report(
+    name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]], t: Targets = PAPER
+) -> tuple:
+    """Markdown lines and CSV rows of one seed's acceptance (against ``agents["optimal"]``, or
+    without an optimum, against the falls some other agent arrests: see the module)."""
+    if "optimal" in agents:
+        return _seed_report(name, ppo, agents, t)
+    return _seed_report_without_optimum(name, ppo, agents, t)
+
+
+def _seed_report_without_optimum(
+    name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]], t: Targets
+) -> tuple:
+    falls = sorted(ppo)
+    others = {k: v for k, v in agents.items() if not k.startswith("ppo") and k != "passive"}
+    reference = [i for i in falls if any(a[i].arrested for a in others.values())]
+    rows, lines = [], [f"### {name}", ""]
+
+    def add(check: str, value: str, threshold: str, passed: bool | None) -> None:
+        rows.append({"run": name, "check": check, "value": value, "threshold": threshold,
+                     "passed": bool(passed)})  # fmt: skip
+        holds = "not measured" if passed is None else _ok(passed)
+        lines.append(f"| {check} | {value} | {threshold} | {holds} |")
+
+    lines += ["| check | value | threshold | holds |", "|---|---|---|---|"]
+    rate = np.mean([ppo[i].arrested for i in reference]) if reference else math.nan
+    add(f"arrested, of the {len(reference)} falls another agent arrests (a lower bound of the "
+        "arrestable)", f"{rate:.1%}", f">= {t.arrest_rate:.0%}",
+        bool(rate >= t.arrest_rate))  # fmt: skip
+    for b in t.baselines:
+        if b not in agents:
+            continue
+        missed = [i for i in falls if agents[b][i].arrested and not ppo[i].arrested]
+        add(f"falls {b} arrests and PPO does not", str(len(missed)), "0", not missed)
+        if b in t.ratios:
+            med, lo, hi = _median_ci(ratio_array(ppo, agents[b], falls))
+            m_thr, hi_thr = t.ratios[b]
+            add(f"median PPO / {b} peak (both arrest), 95 % interval",
+                f"{med:.3f} [{lo:.3f}, {hi:.3f}]", f"<= {m_thr}, upper < {hi_thr}",
+                bool(med <= m_thr and hi < hi_thr))  # fmt: skip
+    over = np.mean([ppo[i].peak / 2 > FRACTURE_LOAD for i in falls if ppo[i].arrested])
+    add("share of PPO's arrested falls above 2142 N per wrist", f"{over:.1%}",
+        "<= the optimum's + 2 points", None)  # fmt: skip
+    add("median PPO / optimal peak, overall and per cell", "-",
+        f"<= {t.optimal_overall} overall, {t.optimal_cell} per cell", None)  # fmt: skip
+    none = [i for i in falls if not any(a[i].arrested for a in (ppo, *others.values()))]
+    if none:
+
+        def med_speed(agent: dict[int, Fall]) -> float:
+            v = [agent[i].speed for i in none if agent[i].trunk_impact]
+            return float(np.median(v)) if v else math.nan
+
+        speeds = {k: med_speed(v) for k, v in others.items()}
+        add(f"median trunk impact speed on the {len(none)} falls no agent arrests",
+            f"{med_speed(ppo):.2f} m/s (" + ", ".join(f"{k} {v:.2f}" for k, v in speeds.items())
+            + ")", f"<= {t.impact_speed_vs_optimal} x the optimum's", None)  # fmt: skip
+    lines.append("")
+    return lines, rows
+
+
+def _seed_report(
+    name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]], t: Targets
+) -> tuple:
     opt = agents["optimal"]
     falls = sorted(ppo)
     cells = sorted({ppo[i].cell for i in falls})
@@ -160,8 +265,8 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
     add(
         f"arrested, of the {len(arrestable)} arrestable falls",
         f"{rate:.1%}",
-        f">= {THRESHOLDS['arrest_rate']:.0%}",
-        bool(rate >= THRESHOLDS["arrest_rate"]),
+        f">= {t.arrest_rate:.0%}",
+        bool(rate >= t.arrest_rate),
     )
     bad_cells = [
         c
@@ -180,13 +285,15 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
         "0",
         not bad_cells,
     )
-    for b in BASELINES:
+    for b in t.baselines:
         if b not in agents:
             continue
         missed = [i for i in falls if agents[b][i].arrested and not ppo[i].arrested]
         add(f"falls {b} arrests and PPO does not", str(len(missed)), "0", not missed)
+        if b not in t.ratios:
+            continue
         med, lo, hi = _median_ci(ratio_array(ppo, agents[b], falls))
-        m_thr, hi_thr = THRESHOLDS[b]
+        m_thr, hi_thr = t.ratios[b]
         add(
             f"median PPO / {b} peak (both arrest), 95 % interval",
             f"{med:.3f} [{lo:.3f}, {hi:.3f}]",
@@ -197,8 +304,8 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
     add(
         "median PPO / optimal peak, overall",
         f"{med:.3f} [{lo:.3f}, {hi:.3f}]",
-        f"<= {THRESHOLDS['optimal_overall']}",
-        bool(med <= THRESHOLDS["optimal_overall"]),
+        f"<= {t.optimal_overall}",
+        bool(med <= t.optimal_overall),
     )
     worst = []
     for c in cells:
@@ -211,8 +318,8 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
         add(
             "largest per-cell median PPO / optimal",
             f"{worst[0][0]:.3f} ({label(worst[0][1])})",
-            f"<= {THRESHOLDS['optimal_cell']} in every cell",
-            worst[0][0] <= THRESHOLDS["optimal_cell"],
+            f"<= {t.optimal_cell} in every cell",
+            worst[0][0] <= t.optimal_cell,
         )
     if unarrestable:
 
@@ -221,8 +328,8 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
             return float(np.median(v)) if v else math.nan
 
         s_ppo, s_opt = med_speed(ppo), med_speed(opt)
-        s_base = {b: med_speed(agents[b]) for b in BASELINES if b in agents}
-        passed = s_ppo <= THRESHOLDS["impact_speed_vs_optimal"] * s_opt and all(
+        s_base = {b: med_speed(agents[b]) for b in t.baselines if b in agents}
+        passed = s_ppo <= t.impact_speed_vs_optimal * s_opt and all(
             s_ppo < v for v in s_base.values()
         )
         add(
@@ -237,7 +344,9 @@ def seed_report(name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fal
     return lines, rows
 
 
-def pooled_report(ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, Fall]]) -> list:
+def pooled_report(
+    ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, Fall]], t: Targets = PAPER
+) -> list:
     falls = sorted(next(iter(ppos.values())))
     cells = np.array([next(iter(ppos.values()))[i].cell for i in falls])
     lines = [
@@ -246,7 +355,7 @@ def pooled_report(ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, 
         "| PPO against | IQM of peak ratio [95 %] | median [95 %] | P(PPO peak lower) [95 %] |",
         "|---|---|---|---|",
     ]
-    for b in (*BASELINES, "optimal"):
+    for b in (*t.baselines, "optimal"):
         if b not in agents:
             continue
         ratios = np.stack([ratio_array(p, agents[b], falls) for p in ppos.values()])
@@ -297,32 +406,34 @@ def main(argv: list[str] | None = None) -> int:
     if not path.is_file():
         p.error(f"episodes: no such file {path}")
     agents = read(path)
-    if "optimal" not in agents:
+    elbow = any(s in agents for s in STRATEGIES)
+    targets = ELBOW if elbow else PAPER
+    if "optimal" not in agents and not elbow:
         p.error("the evaluation has no optimal agent: run train/evaluate.py with --optimal")
     ppos = {k: v for k, v in agents.items() if k == "ppo" or k.startswith("ppo[")}
     if not ppos:
         p.error("the evaluation has no PPO run")
-    opt = agents["optimal"]
-    n = len(opt)
-    share = np.mean([f.arrested for f in opt.values()])
-    lines = [
-        "## Acceptance on the held-out envelope",
-        "",
-        f"{n} falls; arrestable (the optimum arrests them): {share:.1%}.",
-        "",
-    ]
-    by_cell = defaultdict(list)
-    for f in opt.values():
-        by_cell[f.cell].append(f.arrested)
-    lines += arrestable_table(by_cell)
+    if elbow:
+        agents["best_strategy"] = best_strategy(agents)
+    lines = ["## Acceptance on the held-out envelope", ""]
+    if "optimal" in agents:
+        opt = agents["optimal"]
+        share = np.mean([f.arrested for f in opt.values()])
+        lines += [f"{len(opt)} falls; arrestable (the optimum arrests them): {share:.1%}.", ""]
+        by_cell = defaultdict(list)
+        for f in opt.values():
+            by_cell[f.cell].append(f.arrested)
+        lines += arrestable_table(by_cell)
+    else:
+        lines.append(f"{len(next(iter(ppos.values())))} falls; no optimum in this evaluation.")
     lines.append("")
     rows = []
     for name, ppo in ppos.items():
-        seed_lines, seed_rows = seed_report(name, ppo, agents)
+        seed_lines, seed_rows = seed_report(name, ppo, agents, targets)
         lines += seed_lines
         rows += seed_rows
     if len(ppos) > 1:
-        lines += pooled_report(ppos, agents)
+        lines += pooled_report(ppos, agents, targets)
     text = "\n".join(lines)
     print(text)
     out = Path(args.out) if args.out else path.parent
