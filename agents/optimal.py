@@ -13,6 +13,11 @@ penalty and the torque cost), refits the Gaussian to the best ``elite_fraction``
 and of a few other exponential profiles, whichever scores best on the scenario (so the search
 starts at least as well as the paper's profile), and the best candidate so far is always kept.
 All candidates of all scenarios are stepped together in one ``fallenv.envs.batch.FallBatch``.
+
+Any registered environment with a batched engine: an action of A values is A histories on the
+same knots (ForwardFall-v0: A = 1, the shoulder torque; ForwardFallElbow-v0: the two net
+activations or the four excitations). The exponential warm starts are the paper model's; in
+another model the search starts from what the other agents played (``warm``), or from zero.
 """
 
 from __future__ import annotations
@@ -25,11 +30,13 @@ from pathlib import Path
 import numpy as np
 
 from agents.base import PAPER_IDS
+from agents.strategies import ELBOW_IDS
 from fallenv.core.rows import flag
 from fallenv.envs import ForwardFallEnv
+from fallenv.envs.arguments import Config
 from fallenv.envs.batch import FallBatch
-from fallenv.envs.paper import EnvConfig, ForwardFallScenario
-from fallenv.envs.paper.task import Out
+from fallenv.envs.paper import EnvConfig
+from fallenv.envs.spec import FallScenario
 
 
 @dataclass(frozen=True)
@@ -67,21 +74,33 @@ class CEMConfig:
 
 @dataclass(frozen=True)
 class Plan:
-    """The best torque history found for one scenario."""
+    """The best action history found for one scenario."""
 
     knots: np.ndarray
-    """actions at the knot times."""
+    """actions at the knot times: (n_knots, A) for an action of A values."""
     knot_times: np.ndarray
     """s, times of the knots."""
     episode_return: float
     """return of the plan (higher is better)."""
 
-    def action(self, t: float) -> float:
-        return float(np.interp(t, self.knot_times, self.knots))
+    def action(self, t: float) -> np.ndarray:
+        """The A values of the action at time t (s)."""
+        k = self.knots.reshape(len(self.knot_times), -1)
+        return np.array([np.interp(t, self.knot_times, k[:, a]) for a in range(k.shape[1])])
+
+
+def action_size(config: Config) -> int:
+    """Values of an action in the environment of ``config``."""
+    return config.engine().action_size
+
+
+def _outputs(config: Config):
+    return type(config).spec.engine.outputs
 
 
 def _actions_at(knots: np.ndarray, knot_times: np.ndarray, t: float) -> np.ndarray:
-    """Actions of every candidate (rows of ``knots``) at time t, by linear interpolation."""
+    """Actions of every candidate (rows of ``knots``, each (n_knots, A)) at time t, by linear
+    interpolation."""
     if t >= knot_times[-1]:
         return knots[:, -1]
     j = int(np.searchsorted(knot_times, t, side="right")) - 1
@@ -90,17 +109,19 @@ def _actions_at(knots: np.ndarray, knot_times: np.ndarray, t: float) -> np.ndarr
 
 
 def episode_returns(
-    config: EnvConfig,
-    scenarios: Sequence[ForwardFallScenario],
+    config: Config,
+    scenarios: Sequence[FallScenario],
     knots: np.ndarray,
     knot_times: np.ndarray,
 ) -> np.ndarray:
-    """Returns of candidate histories: ``knots[s, j]`` is candidate j of scenario s."""
-    n_s, n_c, _ = knots.shape
+    """Returns of candidate histories: ``knots[s, j]`` is candidate j of scenario s, its
+    actions at the knot times, (n_knots,) or (n_knots, A)."""
+    n_s, n_c, n_k = knots.shape[:3]
+    Out = _outputs(config)
     batch = FallBatch(config, n_s * n_c)
     for s, scenario in enumerate(scenarios):
         batch.start(range(s * n_c, (s + 1) * n_c), scenario)
-    flat = knots.reshape(n_s * n_c, -1)
+    flat = knots.reshape(n_s * n_c, n_k, -1)
     total = np.zeros(n_s * n_c)
     done = np.zeros(n_s * n_c, dtype=bool)
     for k in range(config.max_episode_steps):
@@ -119,7 +140,7 @@ WARM_STARTS = ((13.5, 4.0), (0.0, 12.0), (10.0, 8.0), (30.0, 4.0))
 
 def _warm_start(
     config: EnvConfig,
-    scenario: ForwardFallScenario,
+    scenario: FallScenario,
     knot_times: np.ndarray,
     arm_angle_deg: float,
     lam: float,
@@ -142,24 +163,34 @@ def _warm_start(
     return np.interp(knot_times, times, actions)
 
 
-def step_times(config: EnvConfig) -> np.ndarray:
+def step_times(config: Config) -> np.ndarray:
     """s, the time of every control step of an episode: knots there replay actions exactly."""
     return np.arange(config.max_episode_steps) * config.control_dt
 
 
-def as_step_plan(actions: Sequence[float], config: EnvConfig) -> np.ndarray:
-    """An episode's actions (one per control step, as played) as knots at ``step_times``, the
-    last action held to ``t_max``."""
-    a = np.asarray(actions, dtype=np.float64).reshape(-1)
+def as_step_plan(actions: Sequence, config: Config) -> np.ndarray:
+    """An episode's actions (one per control step, as played: floats, or lists of A values) as
+    knots at ``step_times``, (n_steps,) or (n_steps, A), the last action held to ``t_max``."""
+    a = np.asarray(actions, dtype=np.float64)
     if a.size == 0:
         raise ValueError("actions must hold at least one action")
+    a = a.reshape(len(a), -1)
     n = config.max_episode_steps
-    return np.concatenate([a[:n], np.full(max(n - a.size, 0), a[min(a.size, n) - 1])])
+    held = np.repeat(a[min(len(a), n) - 1][None], max(n - len(a), 0), axis=0)
+    plan = np.concatenate([a[:n], held])
+    return plan[:, 0] if plan.shape[1] == 1 else plan
+
+
+def _interp(times: np.ndarray, knot_times: np.ndarray, plan: np.ndarray) -> np.ndarray:
+    """``plan`` (knots at ``knot_times``, trailing action values) at ``times``."""
+    if plan.ndim == 1:
+        return np.interp(times, knot_times, plan)
+    return np.stack([np.interp(times, knot_times, plan[:, a]) for a in range(plan.shape[1])], 1)
 
 
 def optimise(
-    config: EnvConfig,
-    scenarios: Sequence[ForwardFallScenario],
+    config: Config,
+    scenarios: Sequence[FallScenario],
     cem: CEMConfig = CEMConfig(),
     warm: Sequence[Sequence[Sequence[float]]] | None = None,
 ) -> list[Plan]:
@@ -172,8 +203,10 @@ def optimise(
     perturbations. The best candidate so far is always kept, so the result's return is at least
     that of every warm start.
     """
-    if config.mode != "action":
+    if getattr(config, "mode", "action") != "action":
         raise ValueError("the optimal agent needs an action-mode environment")
+    size = action_size(config)
+    shape = () if size == 1 else (size,)  # the paper's plans keep their 1-D layout
     warm = [[] for _ in scenarios] if warm is None else [list(w) for w in warm]
     if len(warm) != len(scenarios):
         raise ValueError(f"warm must give sequences for {len(scenarios)} scenarios")
@@ -183,12 +216,15 @@ def optimise(
     n_elite = max(2, round(cem.elite_fraction * n_c))
     fine_times = step_times(config)
     warm_plans = [[as_played(as_step_plan(a, config)) for a in w] for w in warm]
-    n_starts = len(WARM_STARTS) + max(len(w) for w in warm_plans)
+    profiles = WARM_STARTS if isinstance(config, EnvConfig) else ()
+    n_starts = max(len(profiles) + max(len(w) for w in warm_plans), 1)
+    zero = np.zeros((cem.n_knots, *shape))
     starts = np.stack(
         [
             _pad(
-                [_warm_start(config, s, knot_times, *w) for w in WARM_STARTS]
-                + [np.interp(knot_times, fine_times, p) for p in warm_plans[i]],
+                [_warm_start(config, s, knot_times, *w) for w in profiles]
+                + [_interp(knot_times, fine_times, p) for p in warm_plans[i]]
+                or [zero],
                 n_starts,
             )
             for i, s in enumerate(scenarios)
@@ -200,12 +236,13 @@ def optimise(
     best = mean.copy()
     best_return = start_returns.max(axis=1)
     for _ in range(cem.iterations):
-        cand = mean[:, None, :] + std[:, None, :] * rng.standard_normal((n_s, n_c, cem.n_knots))
+        z = rng.standard_normal((n_s, n_c, cem.n_knots, *shape))
+        cand = mean[:, None] + std[:, None] * z
         cand[:, 0] = best  # the best so far is always among the candidates
         cand = as_played(cand)
         order = _keep_best(cand, episode_returns(config, scenarios, cand, knot_times), best,
                            best_return)  # fmt: skip
-        elite = np.take_along_axis(cand, order[:, :n_elite, None], axis=1)
+        elite = np.take_along_axis(cand, _along(order[:, :n_elite], cand), axis=1)
         mean = elite.mean(axis=1)
         std = np.maximum(elite.std(axis=1), cem.min_std)
     if cem.fine_iterations <= 0:
@@ -226,6 +263,11 @@ def _keep_best(
     return order
 
 
+def _along(order: np.ndarray, like: np.ndarray) -> np.ndarray:
+    """``order`` (scenarios x candidates) with axes to index ``like`` along its axis 1."""
+    return order.reshape(order.shape + (1,) * (like.ndim - 2))
+
+
 def as_played(actions: np.ndarray) -> np.ndarray:
     """Actions clipped into [-1, 1] and rounded to float32, the type the policy hands the
     environment, so a plan's return is the return of playing it."""
@@ -238,8 +280,8 @@ def _pad(rows: list[np.ndarray], n: int) -> list[np.ndarray]:
 
 
 def _refine(
-    config: EnvConfig,
-    scenarios: Sequence[ForwardFallScenario],
+    config: Config,
+    scenarios: Sequence[FallScenario],
     cem: CEMConfig,
     rng: np.random.Generator,
     knot_times: np.ndarray,
@@ -256,7 +298,8 @@ def _refine(
     times = step_times(config)
     n_s, n_c = len(scenarios), cem.fine_population
     n_elite = max(2, round(cem.elite_fraction * n_c))
-    best = np.stack([np.interp(times, knot_times, k) for k in best_knots])
+    best = np.stack([_interp(times, knot_times, k) for k in best_knots])
+    shape = best.shape[2:]
     for s, plans in enumerate(warm_plans):
         if plans:
             returns = episode_returns(config, [scenarios[s]], np.stack(plans)[None], times)[0]
@@ -265,17 +308,17 @@ def _refine(
                 best[s], best_return[s] = plans[j], returns[j]
     noise_times = np.linspace(0.0, times[-1], cem.n_knots)
     mean = best.copy()
-    std = np.full((n_s, cem.n_knots), cem.fine_std)
+    std = np.full((n_s, cem.n_knots, *shape), cem.fine_std)
     for _ in range(cem.fine_iterations):
-        z = rng.standard_normal((n_s, n_c, cem.n_knots)) * std[:, None, :]
-        noise = np.stack([[np.interp(times, noise_times, zz) for zz in zs] for zs in z])
-        cand = as_played(mean[:, None, :] + noise)
+        z = rng.standard_normal((n_s, n_c, cem.n_knots, *shape)) * std[:, None]
+        noise = np.stack([[_interp(times, noise_times, zz) for zz in zs] for zs in z])
+        cand = as_played(mean[:, None] + noise)
         cand[:, 0] = best
         order = _keep_best(cand, episode_returns(config, scenarios, cand, times), best,
                            best_return)  # fmt: skip
-        elite = np.take_along_axis(cand, order[:, :n_elite, None], axis=1)
+        elite = np.take_along_axis(cand, _along(order[:, :n_elite], cand), axis=1)
         mean = elite.mean(axis=1)
-        elite_z = np.take_along_axis(z, order[:, :n_elite, None], axis=1)
+        elite_z = np.take_along_axis(z, _along(order[:, :n_elite], z), axis=1)
         std = np.maximum(elite_z.std(axis=1), 0.1 * cem.fine_std)
     return [Plan(best[s], times, float(best_return[s])) for s in range(n_s)]
 
@@ -288,7 +331,7 @@ class OptimalPolicy:
     """
 
     name = "optimal"
-    envs = PAPER_IDS
+    envs = PAPER_IDS + ELBOW_IDS
 
     def __init__(self, cem: CEMConfig | None = None, **cem_kwargs) -> None:
         self.cem = cem or CEMConfig(**cem_kwargs)
@@ -298,14 +341,16 @@ class OptimalPolicy:
         self._step = 0
 
     @staticmethod
-    def _key(scenario: ForwardFallScenario) -> tuple:
-        g = scenario.ground
-        return (scenario.v0, g.kx, g.ky, g.bx, g.by, g.adhesive, scenario.dynamics)
+    def _key(scenario: FallScenario) -> tuple:
+        if hasattr(scenario, "ground"):  # the paper's: what action mode depends on
+            g = scenario.ground
+            return (scenario.v0, g.kx, g.ky, g.bx, g.by, g.adhesive, scenario.dynamics)
+        return tuple(scenario.options().items())
 
     def prepare(
         self,
-        config: EnvConfig,
-        scenarios: Sequence[ForwardFallScenario],
+        config: Config,
+        scenarios: Sequence[FallScenario],
         cache: Path | None = None,
         warm: Sequence[Sequence[Sequence[float]]] | None = None,
     ) -> None:
@@ -369,4 +414,4 @@ class OptimalPolicy:
         # substeps and may differ from it in the last bit).
         t = self._step * self._env.config.control_dt
         self._step += 1
-        return np.array([self._plan.action(t)], dtype=np.float32)
+        return self._plan.action(t).astype(np.float32)

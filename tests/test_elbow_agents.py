@@ -131,3 +131,44 @@ def test_exponential_tracks_the_paper_profile_in_the_elbow_model():
     err = np.degrees(np.abs(phi2 - ref))
     assert err.max() < 7.0 and err[-1] < 2.0
     assert max(np.degrees(i["phi3"]) for i in infos if i["t"] < td) < 5.0
+
+
+def test_optimal_in_the_elbow_model_keeps_its_guarantee():
+    """A small search over the four excitations, warm-started from the stiff arm's and the
+    natural landing's episodes: its return is at least each warm start's, and playing the plan
+    in the environment gives exactly the return the search computed."""
+    from agents.optimal import CEMConfig, OptimalPolicy
+
+    env = ForwardFallElbowEnv(**EXCITATIONS, t_max=1.2, start="kneeling")
+    options = {"v0": 0.4}
+    warm, returns = [], []
+    for name in ("stiff_arm", "natural"):
+        obs, _ = env.reset(seed=0, options=options)
+        policy = agents.make(name)
+        policy.reset(env)
+        played, total = [], 0.0
+        while True:
+            a = policy.act(obs)
+            played.append(a.astype(np.float64).tolist())
+            obs, r, terminated, truncated, _ = env.step(a)
+            total += r
+            if terminated or truncated:
+                break
+        warm.append(played)
+        returns.append(total)
+    env.reset(seed=0, options=options)
+    cem = CEMConfig(population=8, iterations=2, n_knots=9, horizon=1.2, fine_population=4,
+                    fine_iterations=1)  # fmt: skip
+    optimal = OptimalPolicy(cem)
+    optimal.prepare(env.config, [env.scenario], warm=[warm])
+    obs, _ = env.reset(seed=0, options=options)
+    optimal.reset(env)
+    plan_return = optimal._plan.episode_return
+    assert plan_return >= max(returns) - 1e-12
+    total = 0.0
+    while True:
+        obs, r, terminated, truncated, _ = env.step(optimal.act(obs))
+        total += r
+        if terminated or truncated:
+            break
+    assert total == plan_return

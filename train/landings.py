@@ -181,7 +181,7 @@ def main(argv: list[str] | None = None) -> None:
 
 def _median(values: list[float]) -> str:
     x = np.array([v for v in values if math.isfinite(v)])
-    return f"{np.median(x):.0f}" if x.size else "-"
+    return f"{int(round(float(np.median(x))))}" if x.size else "-"
 
 
 def report(landings: list[Landing], n: int) -> str:

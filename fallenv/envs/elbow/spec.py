@@ -108,8 +108,9 @@ ARGUMENTS = (
     replace(CONTROL_DT, default=0.002),
     replace(PHYSICS_DT, default=0.002),
     replace(IMPACT_PENALTY, doc="body weights of a trunk impact at 0.5 m/s (linear in v)"),
-    # 2e-4 per 2-ms step: v0's 1e-3 per 10-ms step, the same cost per second of fall
-    replace(EFFORT_COST_WEIGHT, default=2e-4),
+    # 1e-3 per step as before the 2-ms default (5 times the cost per second): 2e-4, the same
+    # per second, trained no better in two seeds (README, "The elbow model")
+    EFFORT_COST_WEIGHT,
     ARREST_HOLD,
     ARREST_BODY_RATE,
     replace(ARREST_RATE, doc="rad/s, shoulder and elbow slower than this are at rest"),
@@ -446,8 +447,7 @@ is == to itself, for check_env; plain NaN in the vector infos).
   v0's action), ``start`` and drawn ``surface`` tuples; its default ``control_dt`` went from
   10 ms to 2 ms (one RK4 substep per step), the period at which the arrests of the documented
   strategies no longer depend on it (at 10 ms up to 23 % of the envelope's outcomes differed
-  from those at 1 ms), and ``effort_cost_weight``'s from 1e-3 to 2e-4, the same cost per
-  second of fall.
+  from those at 1 ms); ``effort_cost_weight`` stays 1e-3 per step.
 
 ## References
 de Leva P. (1996) J Biomech 29:1223-1230; DeGoede K.M., Ashton-Miller J.A. (2002) J Biomech
