@@ -125,3 +125,21 @@ def test_elbow_checks_against_the_best_strategy_and_leave_the_optimum_unmeasured
     assert (ratio["passed"] == "True") is ratio_holds
     text = (tmp_path / "acceptance.md").read_text()
     assert "not measured" in text and "no optimum in this evaluation" in text
+
+
+def test_elbow_with_an_optimum_checks_it_and_reports_the_bound(tmp_path):
+    """An optimum at 0.9 x the best strategy's peak: PPO at 0.95 x it (1.056 x the optimum)
+    passes the optimum's checks, and the report gives the bound 0.900 any policy meets."""
+    rows = _elbow_falls(0.95)
+    for i in range(40):
+        best = min(p for (a, j, _, p, ok, *_r) in rows if j == i and ok and a in
+                   ("natural", "stiff_arm", "soft"))  # fmt: skip
+        rows.append(("optimal", i, "a" if i < 20 else "b", 0.9 * best, True, False, ""))
+    path = _write(tmp_path / "e.csv", rows)
+    acceptance.main([str(path)])
+    with open(tmp_path / "acceptance.csv") as f:
+        checks = {r["check"]: r for r in csv.DictReader(f)}
+    assert checks["median PPO / optimal peak, overall"]["passed"] == "True"
+    assert checks["share of arrested falls above 2142 N per wrist"]["passed"] == "True"
+    text = (tmp_path / "acceptance.md").read_text()
+    assert "| (bound) median optimal / best_strategy peak (both arrest) | 0.900 [" in text

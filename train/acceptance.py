@@ -300,6 +300,16 @@ def _seed_report(
             f"<= {m_thr}, upper < {hi_thr}",
             bool(med <= m_thr and hi < hi_thr),
         )
+    if t.fracture_points is not None:
+
+        def share(agent: dict[int, Fall]) -> float:
+            return float(np.mean([agent[i].peak / 2 > FRACTURE_LOAD for i in falls
+                                  if agent[i].arrested] or [math.nan]))  # fmt: skip
+
+        s_ppo, s_opt = share(ppo), share(opt)
+        add("share of arrested falls above 2142 N per wrist",
+            f"{s_ppo:.1%} (optimal {s_opt:.1%})", f"<= optimal's + {t.fracture_points:.0%}",
+            bool(s_ppo <= s_opt + t.fracture_points))  # fmt: skip
     med, lo, hi = _median_ci(ratio_array(ppo, opt, falls))
     add(
         "median PPO / optimal peak, overall",
@@ -340,6 +350,13 @@ def _seed_report(
             "<= 1.10 x optimal's, below both exponentials'",
             bool(passed),
         )
+    for b in t.baselines:
+        if b in t.ratios and b in agents:
+            med, lo, hi = _median_ci(ratio_array(opt, agents[b], falls))
+            lines.append(
+                f"| (bound) median optimal / {b} peak (both arrest) | {med:.3f} [{lo:.3f}, "
+                f"{hi:.3f}] | what any policy can reach, up to the search's gap | - |"
+            )
     lines.append("")
     return lines, rows
 
