@@ -81,7 +81,7 @@ def main(argv: list[str] | None = None) -> None:
                 arrested, peak, speed = play(env, policy, options)
                 rows.append({"agent": name, "fall": i, "control_dt": dt, "arrested": arrested,
                              "peak_per_wrist": peak, "trunk_speed": speed, **options})  # fmt: skip
-        print(f"{name}: {len(falls)} falls x {len(PERIODS)} periods, "
+        print(f"{name}: {len(falls)} falls x {len(envs)} settings, "
               f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
     report(rows, len(falls), tuple(policies))
     if args.out:
