@@ -37,7 +37,7 @@ ForwardFall-v0: &forward_fall   # the main job
 ForwardFall-v1:               # v0's settings; the id's reward grows with the trunk's impact speed
   <<: *forward_fall
 
-ForwardFallElbow-v0:          # v0's PPO settings on the elbow model, its default body and floor
+ForwardFallElbow-v0:          # v0's settings on the elbow's defaults; its own: configs/elbow.yaml
   <<: *forward_fall
   env_kwargs:
     v0: [0.0, 1.0]                        # m/s, uniform
