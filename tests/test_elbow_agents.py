@@ -172,3 +172,21 @@ def test_optimal_in_the_elbow_model_keeps_its_guarantee():
         if terminated or truncated:
             break
     assert total == plan_return
+
+
+def test_reaction_time_holds_every_excitation_and_leaves_the_strategies_alone():
+    """reaction_time=0.1: an agent that pushes at once excites nothing (and pays nothing) until
+    the step that starts at 0.1 s; the natural strategy, which waits 0.1 s itself, plays the
+    very same fall with or without it."""
+    env = ForwardFallElbowEnv(reaction_time=0.1, **EXCITATIONS)
+    env.reset(seed=0)
+    idx = [fallenv.envs.elbow.task.OBS_NAMES.index(n) for n in ("act_shoulder_flexion",
+           "act_elbow_extension")]  # fmt: skip
+    for _ in range(50):  # 0.1 s of 2-ms steps
+        obs, _, _, _, info = env.step(np.ones(4, np.float32))
+        assert info["reward_effort"] == 0.0 and np.all(obs[idx] == 0.0)
+    obs, _, _, _, info = env.step(np.ones(4, np.float32))
+    assert info["reward_effort"] < 0.0 and np.all(obs[idx] > 0.0)
+    a, _ = _play(ForwardFallElbowEnv(reaction_time=0.1, **EXCITATIONS), agents.make("natural"))
+    b, _ = _play(ForwardFallElbowEnv(**EXCITATIONS), agents.make("natural"))
+    assert [i["phi3"] for i in a] == [i["phi3"] for i in b]

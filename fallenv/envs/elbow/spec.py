@@ -96,6 +96,8 @@ ARGUMENTS = (
     Argument("actuation", "net", Choice(tk.ACTUATIONS),
              '"net": 2 net activations; "excitations": 4 excitations (co-contraction)'),
     Argument("delay", 0.0, Number(0.0, 0.2), "s, neuromuscular delay of the excitations"),
+    Argument("reaction_time", 0.0, Number(0.0, 0.5),
+             "s, no excitation before it, whatever the action (a person's reaction)"),
     V0,
     Argument("ground_stiffness", None, Range(0.0, 1e6, optional=True),
              "N/m, k (Hunt-Crossley, or k_x = k_y of the paper's law); None: the surface's"),
@@ -390,7 +392,10 @@ before an impact (Borrelli et al. 2019; the documented strategies of
 ``fallenv.physics.elbow.strategies`` need it). With ``elbow_locked=True`` the elbow's two
 are ignored.
 
-Values outside [-1, 1] are clipped, NaN raises.
+Values outside [-1, 1] are clipped, NaN raises. With ``reaction_time`` > 0 every excitation is
+zero (and costs nothing) in the control steps that start before it, whatever the action: no
+agent moves before a person could (73-114 ms of muscle latency after a release, Thelen et al.
+2000; the documented strategies wait their own ``REACTION_TIME`` of 0.1 s).
 
 ## Observation Space
 ``Box(float32)``, each value clipped into its bounds:

@@ -108,6 +108,8 @@ class Task(NamedTuple):
     four_excitations: bool
     """The action gives the four excitations (``actuation="excitations"``), not two net
     activations."""
+    reaction_time: float
+    """s, every excitation is held at zero in the control steps that start before this."""
 
 
 @kernel
@@ -280,6 +282,9 @@ def task_step(
     if task.elbow_locked and not task.four_excitations:
         a1 = 0.0
     u = excitations(task, a0, a1, a2, a3)
+    reacting = row[TaskField.T] < task.reaction_time - 1e-12
+    if reacting:
+        u = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     row[TaskField.LAST_SHOULDER], row[TaskField.LAST_ELBOW] = u[0] - u[1], u[2] - u[3]
     prev_peak = row[TaskField.PEAK_HAND_FY]
     if np.isnan(prev_peak):
@@ -288,7 +293,7 @@ def task_step(
     controls = np.array(u)
     out[Out.STATUS] = _advance(unpack(params), row, controls, task.physics_dt, task.n_sub)
     speed = update_task_state(task, row, impact_before)
-    effort = effort_of(task, a0, a1, u)
+    effort = 0.0 if reacting else effort_of(task, a0, a1, u)
     reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, effort, speed)
     terminated, truncated = termination(task, row)
     out[Out.REWARD_PEAK] = reward_peak
