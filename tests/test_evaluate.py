@@ -221,6 +221,10 @@ def test_envelope_evaluation_of_the_baselines(tmp_path):
             assert overall["over_fracture"] == pytest.approx(np.mean(arrested / 2 > 2142.0))
         if impacts:
             assert overall["median_impact_speed"] == pytest.approx(np.median(impacts))
+        failed = [float(f["trunk_impact_speed"]) for f in mine
+                  if f["trunk_impact"] == "True" and f["arrested"] == "False"]  # fmt: skip
+        if failed:
+            assert overall["median_failed_impact_speed"] == pytest.approx(np.median(failed))
     passive = by_agent["passive"][-1]
     assert passive["arrest_rate"] == 0.0 and passive["trunk_impact_rate"] == 1.0
     text = (tmp_path / "env" / "envelope.md").read_text()

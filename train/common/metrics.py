@@ -53,6 +53,7 @@ def summarise(episodes: list[Episode], body_weight: float) -> dict:
         med_ci = iqm_ci = (nan, nan)
     touchdown = [e.touchdown_time for e in arrested if np.isfinite(e.touchdown_time)]
     speeds = [e.trunk_impact_speed for e in episodes if e.trunk_impact]
+    failed = [e.trunk_impact_speed for e in episodes if e.trunk_impact and not e.arrested]
     return {
         "agent": episodes[0].agent,
         "n": len(episodes),
@@ -73,6 +74,8 @@ def summarise(episodes: list[Episode], body_weight: float) -> dict:
         "touchdown_s": float(np.median(touchdown)) if touchdown else nan,
         # a trunk impact's speed is what is left to compare where no policy arrests
         "median_impact_speed": float(np.median(speeds)) if speeds else nan,
+        # the falls not arrested that end on the trunk: how hard the failures land
+        "median_failed_impact_speed": float(np.median(failed)) if failed else nan,
     }
 
 

@@ -47,8 +47,9 @@ def envelope_markdown(
     """The overall table (one row per agent), then each agent's table of cells."""
     head = (
         "| {first} | falls | arrested | trunk impact | median peak (N, both / per hand / BW) | "
-        "IQM peak (N, both / per hand / BW) | per hand > 2142 N | median impact speed (m/s) |\n"
-        "|---|---|---|---|---|---|---|---|\n"
+        "per hand [95 % CI] | IQM peak (N, both / per hand / BW) | per hand [95 % CI] | "
+        "per hand > 2142 N | median impact speed (m/s) | not arrested (m/s) |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n"
     )
 
     def line(first: str, r: dict) -> str:
@@ -56,10 +57,13 @@ def envelope_markdown(
         return (
             f"| {first} | {r['n']} | {100 * r['arrest_rate']:.0f} % | "
             f"{100 * r['trunk_impact_rate']:.0f} % | {_f(r['median_N'])} / "
-            f"{_f(r['median_per_hand_N'])} / {_f(r['median_bw'], '.2f')} | {_f(r['iqm_N'])} / "
+            f"{_f(r['median_per_hand_N'])} / {_f(r['median_bw'], '.2f')} | "
+            f"[{_f(r['median_lo'] / 2)}, {_f(r['median_hi'] / 2)}] | {_f(r['iqm_N'])} / "
             f"{_f(r['iqm_per_hand_N'])} / {_f(r['iqm_bw'], '.2f')} | "
+            f"[{_f(r['iqm_lo'] / 2)}, {_f(r['iqm_hi'] / 2)}] | "
             f"{_f(100 * r['over_fracture'], '.0f', ' %')} | "
-            f"{_f(r['median_impact_speed'], '.2f')} |\n"
+            f"{_f(r['median_impact_speed'], '.2f')} | "
+            f"{_f(r['median_failed_impact_speed'], '.2f')} |\n"
         )
 
     overall = [r for r in rows if r["cell"] == "overall"]
@@ -73,8 +77,9 @@ def envelope_markdown(
         f"\nHeld-out envelope: {envelope.description}, "
         f"{falls_per_cell} falls each, drawn from numpy SeedSequence({envelope.entropy:#x}) "
         "(disjoint from every training seed). Peak statistics are over the falls each agent "
-        "arrests ('-': none); IQM = interquartile mean; the impact speed is over the falls "
-        f"that end on the trunk. Environment: {env_kwargs}.\n"
+        "arrests ('-': none), with 95 % percentile-bootstrap intervals; IQM = interquartile "
+        "mean; the impact speed is over the falls that touch the trunk, and over those of them "
+        f"not arrested. Environment: {env_kwargs}.\n"
     )
     return "".join(parts)
 
