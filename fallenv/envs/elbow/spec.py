@@ -105,7 +105,7 @@ ARGUMENTS = (
              "N s/m, b (Hunt-Crossley: c = b / W; the paper's: b_x = b_y); None: the surface's"),
     INITIAL_LEAN_DEG,
     T_MAX,
-    # 2 ms: at 10 and 5 ms the control period decided up to 23 % of the strategies' arrests
+    # 2 ms: at 10 and 5 ms the control period decided up to 24 % of the strategies' arrests
     # (README, "A control period that does not decide the result"; train/control_period.py)
     replace(CONTROL_DT, default=0.002),
     replace(PHYSICS_DT, default=0.002),
@@ -451,7 +451,7 @@ is == to itself, for check_env; plain NaN in the vector infos).
   ``arrest_rate``'s; the same 0.5 rad/s by default), ``actuation`` (the default ``net`` is
   v0's action), ``start`` and drawn ``surface`` tuples; its default ``control_dt`` went from
   10 ms to 2 ms (one RK4 substep per step), the period at which the arrests of the documented
-  strategies no longer depend on it (at 10 ms up to 23 % of the envelope's outcomes differed
+  strategies no longer depend on it (at 10 ms up to 24 % of the envelope's outcomes differed
   from those at 1 ms); ``effort_cost_weight`` stays 1e-3 per step.
 
 ## References
