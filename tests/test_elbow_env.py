@@ -243,3 +243,16 @@ def test_drawn_starts_and_surfaces_replay_and_use_their_own_model():
 def test_start_and_surface_errors_name_themselves(kwargs, name):
     with pytest.raises(ValueError, match=name):
         gym.make("ForwardFallElbow-v0", **kwargs)
+
+
+def test_unarrested_penalty_is_charged_once_at_t_max_without_an_arrest():
+    """A fall still going at t_max (0.3 s: the hands have not landed) pays unarrested_penalty
+    on its last step, in reward_impact, and nowhere else."""
+    env = ForwardFallElbowEnv(t_max=0.3, unarrested_penalty=5.0)
+    env.reset(seed=0)
+    impacts, truncated = [], False
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(np.zeros(2, np.float32))
+        assert not terminated
+        impacts.append(info["reward_impact"])
+    assert impacts[-1] == -5.0 and all(x == 0.0 for x in impacts[:-1])

@@ -110,6 +110,8 @@ class Task(NamedTuple):
     activations."""
     reaction_time: float
     """s, every excitation is held at zero in the control steps that start before this."""
+    unarrested_penalty: float
+    """body weights charged on the step that reaches t_max without an arrest."""
 
 
 @kernel
@@ -296,6 +298,8 @@ def task_step(
     effort = 0.0 if reacting else effort_of(task, a0, a1, u)
     reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, effort, speed)
     terminated, truncated = termination(task, row)
+    if truncated:  # held on the hands or the trunk, or still falling, but never at rest
+        reward_impact -= task.unarrested_penalty
     out[Out.REWARD_PEAK] = reward_peak
     out[Out.REWARD_IMPACT] = reward_impact
     out[Out.REWARD_EFFORT] = reward_effort
