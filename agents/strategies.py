@@ -26,6 +26,7 @@ import numpy as np
 from fallenv.envs.elbow import ForwardFallElbowEnv
 from fallenv.physics.elbow import strategies as st
 from fallenv.physics.elbow.state import Field
+from fallenv.physics.paper.arm_profile import phi0_for_arm
 
 ELBOW_IDS = ("ForwardFallElbow-v0",)
 """The elbow model's environments."""
@@ -118,9 +119,7 @@ class ElbowExponential:
         if self.phi0_given is not None:
             self.phi0 = float(self.phi0_given)
         else:
-            arm = math.radians(self.arm_angle_deg)
-            phi1c = math.asin(min((c.l2 + c.l3) / c.l1 * math.cos(arm), 1.0))
-            self.phi0 = math.pi / 2 + arm - phi1c
+            self.phi0 = phi0_for_arm(self.arm_angle_deg, c.l1, c.l2 + c.l3)
         self._elbow = replace(st.strategy("natural"), elbow_deg=0.0, yield_to_deg=0.0)
         self._env = env
 

@@ -26,8 +26,14 @@ def phi0_from_arm_angle(arm_angle_deg: float, body: BodyParameters | None = None
     ground's normal: l1 sin(phi1c) = l2 cos(phi_Arm), so phi0 = pi/2 + phi_Arm - phi1c.
     """
     body = body or BodyParameters()
+    return phi0_for_arm(arm_angle_deg, body.l1, body.l2)
+
+
+def phi0_for_arm(arm_angle_deg: float, l1: float, arm_length: float) -> float:
+    """rad, ``phi0_from_arm_angle`` for a body 1 of length ``l1`` (m, feet to shoulder) and a
+    straight arm of ``arm_length`` (m, shoulder to hand): any model's."""
     arm = math.radians(check_range("arm_angle_deg", arm_angle_deg, 0.0, 89.0))
-    phi1c = math.asin(body.l2 / body.l1 * math.cos(arm))
+    phi1c = math.asin(arm_length / l1 * math.cos(arm))
     return math.pi / 2 + arm - phi1c
 
 
