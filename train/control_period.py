@@ -26,10 +26,10 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
-import gymnasium as gym
-
 import agents
 from fallenv.envs.elbow import ForwardFallElbowEnv
+from train.common.config import ConfigError, excitation_run
+from train.common.runner import run_episode
 from train.common.scenarios import elbow_envelope_falls
 
 PERIODS = (0.010, 0.005, 0.002, 0.001)
@@ -41,15 +41,10 @@ PEAK_TOLERANCE = 0.02
 """Relative difference of the peak wrist force that counts as agreeing."""
 
 
-def play(env: gym.Env, policy, options: dict) -> tuple[bool, float, float]:
+def play(env: ForwardFallElbowEnv, policy, options: dict) -> tuple[bool, float, float]:
     """(arrested, peak wrist force in N per wrist, torso impact speed in m/s or NaN)."""
-    obs, _ = env.reset(seed=0, options=options)
-    policy.reset(env.unwrapped)
-    while True:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs))
-        if terminated or truncated:
-            break
-    return bool(info["arrested"]), info["peak_force_y_per_hand"], info["trunk_impact_speed"]
+    e = run_episode(env, policy, options, 0, policy.name)
+    return bool(e.arrested), e.peak_force_y / 2.0, e.trunk_impact_speed
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -64,8 +59,11 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit("--falls must be >= 1")
     policies = {name: agents.make(name) for name in AGENTS}
     if args.run is not None:
+        try:
+            args.strength = excitation_run(args.run)[0]
+        except ConfigError as e:
+            p.error(f"--run: {e}")
         policies["ppo"] = agents.make("ppo", run=args.run)
-        args.strength = run_strength(Path(args.run))
     falls = elbow_envelope_falls(args.falls)
     kwargs = {"actuation": "excitations", "strength": args.strength,
               "start": ("release", "kneeling"), "surface": ("rigid", "padded"),
@@ -91,20 +89,6 @@ def main(argv: list[str] | None = None) -> None:
             w = csv.DictWriter(f, fieldnames=list(rows[0]))
             w.writeheader()
             w.writerows(rows)
-
-
-def run_strength(run: Path) -> str:
-    """The preset a run of ForwardFallElbow-v0 with four excitations trained on (else exit)."""
-    import yaml
-
-    path = run / "config.yaml"
-    if not path.is_file():
-        sys.exit(f"--run: {path} not found: is {run} a run folder of train/ppo.py?")
-    config = yaml.safe_load(path.read_text())
-    kwargs = (config.get("ForwardFallElbow-v0") or {}).get("env_kwargs") or {}
-    if "ForwardFallElbow-v0" not in config or kwargs.get("actuation") != "excitations":
-        sys.exit(f"--run: {run} is not a run of ForwardFallElbow-v0 with actuation=excitations")
-    return kwargs.get("strength", "young_male")
 
 
 def report(rows: list[dict], n: int, names: tuple[str, ...] = AGENTS) -> None:

@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import csv
 import math
-import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -32,7 +31,7 @@ import numpy as np
 import agents
 from fallenv.envs.elbow import ForwardFallElbowEnv
 from fallenv.envs.elbow.task import OBS_NAMES
-from train.common.config import ConfigError, read_run_config
+from train.common.config import ConfigError, excitation_run
 from train.common.scenarios import elbow_envelope_scenarios
 
 STRATEGIES = ("natural", "stiff_arm", "soft")
@@ -124,18 +123,6 @@ def landing(name: str, preset: str, fall: int, options: dict, trace: Trace, info
     )  # fmt: skip
 
 
-def run_env(run: Path) -> tuple[str, dict]:
-    """(preset, env kwargs) of a run of ForwardFallElbow-v0 with four excitations (else exit)."""
-    try:
-        cfg = read_run_config(run)[0]
-    except (FileNotFoundError, ConfigError) as e:
-        sys.exit(f"{run}: {e}")
-    kwargs = cfg.env_arguments()
-    if cfg.env_id != "ForwardFallElbow-v0" or kwargs.get("actuation") != "excitations":
-        sys.exit(f"{run}: not a run of ForwardFallElbow-v0 with actuation=excitations")
-    return kwargs.get("strength", "young_male"), kwargs
-
-
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("runs", nargs="+", help="run folders of train/ppo.py (ForwardFallElbow-v0)")
@@ -145,7 +132,10 @@ def main(argv: list[str] | None = None) -> None:
     if args.falls_per_cell < 1:
         p.error("--falls-per-cell: must be >= 1")
     runs = [Path(r) for r in args.runs]
-    setups = [(run, *run_env(run)) for run in runs]
+    try:
+        setups = [(run, *excitation_run(run)) for run in runs]
+    except ConfigError as e:
+        p.error(str(e))
     out = Path(args.out) if args.out else runs[0] / "landings"
     falls = [f for _, fs in elbow_envelope_scenarios(args.falls_per_cell) for f in fs]
     landings: list[Landing] = []

@@ -475,6 +475,20 @@ def read_run_config(run: str | Path) -> tuple[TrainConfig, int, int]:
     return config, int(meta["seed"]), int(meta.get("segment", 0))
 
 
+def excitation_run(run: str | Path) -> tuple[str, dict[str, Any]]:
+    """(strength preset, env arguments) of a run of ForwardFallElbow-v0 with four excitations,
+    the runs the elbow model's strategies are compared with; ConfigError naming the run if it
+    is another."""
+    try:
+        cfg = read_run_config(run)[0]
+    except FileNotFoundError as e:
+        raise ConfigError(f"{run}: {e}") from None
+    kwargs = cfg.env_arguments()
+    if cfg.env_id != "ForwardFallElbow-v0" or kwargs.get("actuation") != "excitations":
+        raise ConfigError(f"{run}: not a run of ForwardFallElbow-v0 with actuation=excitations")
+    return kwargs.get("strength", "young_male"), kwargs
+
+
 __all__ = [
     "DEFAULT_CONFIG",
     "ENV_ID",
