@@ -41,12 +41,19 @@ class InputError(ValueError):
     """An input of the evaluation that is missing or wrong (found before any work)."""
 
 
-def default_env_kwargs(env_id: str, config: Path = DEFAULT_CONFIG) -> dict[str, Any]:
-    """The training distribution of ``env_id``'s section of the default config."""
+def default_env(env_id: str | None, config: Path = DEFAULT_CONFIG) -> tuple[str, dict[str, Any]]:
+    """(env id, training distribution) of ``env_id``'s section of ``config`` (None: its
+    first section)."""
     try:
-        return load(config, env_id=env_id).env_arguments()
+        cfg = load(config, env_id=env_id)
     except ConfigError as e:
         raise InputError(str(e)) from None
+    return cfg.env_id, cfg.env_arguments()
+
+
+def default_env_kwargs(env_id: str, config: Path = DEFAULT_CONFIG) -> dict[str, Any]:
+    """The training distribution of ``env_id``'s section of the default config."""
+    return default_env(env_id, config)[1]
 
 
 def check_inputs(
@@ -90,11 +97,7 @@ def check_inputs(
         raise InputError(f"--out {target}: exists and is not a folder")
     if trained:
         return trained[0]
-    try:
-        cfg = load(config, env_id=env_id)
-    except ConfigError as e:
-        raise InputError(str(e)) from None
-    return cfg.env_id, cfg.env_arguments()
+    return default_env(env_id, config)
 
 
 def _has_baseline_mode(env_id: str) -> bool:
