@@ -184,6 +184,42 @@ def _ok(flag: bool) -> str:
     return "yes" if flag else "**no**"
 
 
+def _adder(name: str, rows: list[dict], lines: list[str]):
+    """``add(check, value, threshold, passed)``: one check as a CSV row and a table line
+    (``passed`` None: not measured, which does not pass)."""
+
+    def add(check: str, value: str, threshold: str, passed: bool | None) -> None:
+        rows.append({"run": name, "check": check, "value": value, "threshold": threshold,
+                     "passed": bool(passed)})  # fmt: skip
+        holds = "not measured" if passed is None else _ok(passed)
+        lines.append(f"| {check} | {value} | {threshold} | {holds} |")
+
+    return add
+
+
+def _baseline_checks(add, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]],
+                     falls: list[int], t: Targets) -> None:  # fmt: skip
+    """Per baseline: the falls it arrests and PPO does not, and the median peak ratio."""
+    for b in t.baselines:
+        if b not in agents:
+            continue
+        missed = [i for i in falls if agents[b][i].arrested and not ppo[i].arrested]
+        add(f"falls {b} arrests and PPO does not", str(len(missed)), "0", not missed)
+        if b not in t.ratios:
+            continue
+        med, lo, hi = _median_ci(ratio_array(ppo, agents[b], falls))
+        m_thr, hi_thr = t.ratios[b]
+        add(f"median PPO / {b} peak (both arrest), 95 % interval",
+            f"{med:.3f} [{lo:.3f}, {hi:.3f}]", f"<= {m_thr}, upper < {hi_thr}",
+            bool(med <= m_thr and hi < hi_thr))  # fmt: skip
+
+
+def _fracture_share(agent: dict[int, Fall], falls: list[int]) -> float:
+    """The share of the agent's arrested falls above the fracture load per wrist (NaN: none)."""
+    over = [agent[i].peak / 2 > FRACTURE_LOAD for i in falls if agent[i].arrested]
+    return float(np.mean(over)) if over else math.nan
+
+
 def seed_report(
     name: str, ppo: dict[int, Fall], agents: dict[str, dict[int, Fall]], t: Targets = PAPER
 ) -> tuple:
@@ -201,30 +237,14 @@ def _seed_report_without_optimum(
     others = {k: v for k, v in agents.items() if not k.startswith("ppo") and k != "passive"}
     reference = [i for i in falls if any(a[i].arrested for a in others.values())]
     rows, lines = [], [f"### {name}", ""]
-
-    def add(check: str, value: str, threshold: str, passed: bool | None) -> None:
-        rows.append({"run": name, "check": check, "value": value, "threshold": threshold,
-                     "passed": bool(passed)})  # fmt: skip
-        holds = "not measured" if passed is None else _ok(passed)
-        lines.append(f"| {check} | {value} | {threshold} | {holds} |")
-
+    add = _adder(name, rows, lines)
     lines += ["| check | value | threshold | holds |", "|---|---|---|---|"]
     rate = np.mean([ppo[i].arrested for i in reference]) if reference else math.nan
     add(f"arrested, of the {len(reference)} falls another agent arrests (a lower bound of the "
         "arrestable)", f"{rate:.1%}", f">= {t.arrest_rate:.0%}",
         bool(rate >= t.arrest_rate))  # fmt: skip
-    for b in t.baselines:
-        if b not in agents:
-            continue
-        missed = [i for i in falls if agents[b][i].arrested and not ppo[i].arrested]
-        add(f"falls {b} arrests and PPO does not", str(len(missed)), "0", not missed)
-        if b in t.ratios:
-            med, lo, hi = _median_ci(ratio_array(ppo, agents[b], falls))
-            m_thr, hi_thr = t.ratios[b]
-            add(f"median PPO / {b} peak (both arrest), 95 % interval",
-                f"{med:.3f} [{lo:.3f}, {hi:.3f}]", f"<= {m_thr}, upper < {hi_thr}",
-                bool(med <= m_thr and hi < hi_thr))  # fmt: skip
-    over = np.mean([ppo[i].peak / 2 > FRACTURE_LOAD for i in falls if ppo[i].arrested])
+    _baseline_checks(add, ppo, agents, falls, t)
+    over = _fracture_share(ppo, falls)
     add("share of PPO's arrested falls above 2142 N per wrist", f"{over:.1%}",
         "<= the optimum's + 2 points", None)  # fmt: skip
     add("median PPO / optimal peak, overall and per cell", "-",
@@ -253,13 +273,7 @@ def _seed_report(
     arrestable = [i for i in falls if opt[i].arrested]
     unarrestable = [i for i in falls if not opt[i].arrested]
     rows, lines = [], [f"### {name}", ""]
-
-    def add(check: str, value: str, threshold: str, passed: bool) -> None:
-        rows.append(
-            {"run": name, "check": check, "value": value, "threshold": threshold, "passed": passed}
-        )
-        lines.append(f"| {check} | {value} | {threshold} | {_ok(passed)} |")
-
+    add = _adder(name, rows, lines)
     lines += ["| check | value | threshold | holds |", "|---|---|---|---|"]
     rate = np.mean([ppo[i].arrested for i in arrestable]) if arrestable else math.nan
     add(
@@ -285,28 +299,9 @@ def _seed_report(
         "0",
         not bad_cells,
     )
-    for b in t.baselines:
-        if b not in agents:
-            continue
-        missed = [i for i in falls if agents[b][i].arrested and not ppo[i].arrested]
-        add(f"falls {b} arrests and PPO does not", str(len(missed)), "0", not missed)
-        if b not in t.ratios:
-            continue
-        med, lo, hi = _median_ci(ratio_array(ppo, agents[b], falls))
-        m_thr, hi_thr = t.ratios[b]
-        add(
-            f"median PPO / {b} peak (both arrest), 95 % interval",
-            f"{med:.3f} [{lo:.3f}, {hi:.3f}]",
-            f"<= {m_thr}, upper < {hi_thr}",
-            bool(med <= m_thr and hi < hi_thr),
-        )
+    _baseline_checks(add, ppo, agents, falls, t)
     if t.fracture_points is not None:
-
-        def share(agent: dict[int, Fall]) -> float:
-            return float(np.mean([agent[i].peak / 2 > FRACTURE_LOAD for i in falls
-                                  if agent[i].arrested] or [math.nan]))  # fmt: skip
-
-        s_ppo, s_opt = share(ppo), share(opt)
+        s_ppo, s_opt = _fracture_share(ppo, falls), _fracture_share(opt, falls)
         add("share of arrested falls above 2142 N per wrist",
             f"{s_ppo:.1%} (optimal {s_opt:.1%})", f"<= optimal's + {t.fracture_points:.0%}",
             bool(s_ppo <= s_opt + t.fracture_points))  # fmt: skip
