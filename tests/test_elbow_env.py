@@ -205,6 +205,32 @@ def test_default_substep_converged_against_a_step_eight_times_finer(v0, policy):
         assert coarse["trunk_impact_speed"] == pytest.approx(fine["trunk_impact_speed"], rel=1e-3)
 
 
+@pytest.mark.parametrize("delay", [0.0227, 0.0531])
+def test_a_delay_off_the_substep_grid_is_converged_at_the_default_substep(delay):
+    """Delayed commands act at their own time, not the next substep's: the stiff arm's
+    co-contraction, delayed by a time no whole number of 2-ms substeps, lands as at 0.25 ms
+    (rounded to the substep the peak was 9 % off, issue 20)."""
+    from agents.strategies import stiff_arm
+
+    results = []
+    for physics_dt in (ElbowEnvConfig().physics_dt, ElbowEnvConfig().physics_dt / 8):
+        env = ForwardFallElbowEnv(
+            strength="young_female", surface="padded", v0=1.0, delay=delay,
+            physics_dt=physics_dt, actuation="excitations",
+        )  # fmt: skip
+        agent = stiff_arm()
+        obs, _ = env.reset(seed=0)
+        agent.reset(env)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(agent.act(obs))
+            done = terminated or truncated
+        results.append(info)
+    coarse, fine = results
+    assert coarse["peak_force_y"] == pytest.approx(fine["peak_force_y"], rel=5e-3)
+    assert coarse["trunk_impact_speed"] == pytest.approx(fine["trunk_impact_speed"], rel=1e-3)
+
+
 def test_drawn_starts_and_surfaces_replay_and_use_their_own_model():
     """start and surface tuples are drawn per reset and recorded in the scenario; a surface's
     default ground is its own; replaying a scenario's options gives the same episode."""

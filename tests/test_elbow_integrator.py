@@ -189,6 +189,22 @@ def test_delay_holds_the_excitation_back():
     assert row[F.ACT_SHOULDER_FLEXION] == pytest.approx(fresh[F.ACT_SHOULDER_FLEXION], rel=1e-5)
 
 
+@pytest.mark.parametrize("delay", [0.0235, 0.02351, 0.0299])
+def test_delay_off_the_substep_grid_is_exact(delay):
+    """A delay that is no whole number of 1-ms substeps acts at its own time, not the substep's:
+    40 ms after a command, the activation is that of (40 ms - delay) from rest."""
+    delayed = ElbowModelParameters(muscles=MuscleParameters(delay=delay))
+    row = release_from_lean(delayed, 5.0)
+    on = np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    for _ in range(4):  # 40 ms in 1-ms substeps
+        ix.advance(delayed.vector(), row, on, 1e-3, 10)
+    fresh = release_from_lean(DEFAULT, 5.0)
+    n = 200
+    ix.advance(DEFAULT.vector(), fresh, on, (0.04 - delay) / n, n)
+    # RK4's error at 1 ms is about 2e-5 here; rounding the delay to a substep costs 5e-2.
+    assert row[F.ACT_SHOULDER_FLEXION] == pytest.approx(fresh[F.ACT_SHOULDER_FLEXION], rel=1e-4)
+
+
 def _no_contact_model(**kwargs):
     nothing = ContactParameters(k=0.0, c=0.0, mu_s=0.0, mu_d=0.0)
     return ElbowModelParameters(hand=nothing, trunk=nothing, ranges=JointRanges.free(), **kwargs)

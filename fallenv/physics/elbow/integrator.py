@@ -21,8 +21,9 @@ three samples), and the first contact of the trunk (chest or head) with its spee
 (DeGoede & Ashton-Miller 2003: > 0.5 m/s is a failed arrest).
 
 Controls (``advance``): the four excitations (0..1, clipped; held back by the neuromuscular
-delay, to within one substep) and two external joint torques, at the shoulder and the elbow (N m,
-added to the muscles'; for ideal-torque drives and tests).
+delay, exactly: a substep is split where a delayed command takes effect) and two external joint
+torques, at the shoulder and the elbow (N m, added to the muscles'; for ideal-torque drives and
+tests).
 """
 
 from __future__ import annotations
@@ -63,6 +64,8 @@ N_EVENTS = 14
 _LOCATE_TOL = 1e-13  # s, width of the final bracket around an event
 _MAX_PIECES = 256  # RK4 pieces in one substep before the rest is taken in one step
 _HIST_T = int(Field.HIST_T_0)
+_SWITCH_TOL = 1e-12
+"""s, a delayed command's switch this close to a substep's end is taken at that end."""
 _HIST_U0 = int(Field.HIST_U0_0)
 _HIST_STRIDE = int(Field.HIST_U1_0) - int(Field.HIST_U0_0)
 
@@ -527,7 +530,7 @@ def _effective_controls(m, row, controls, t):
     if m.delay <= 0.0:
         e0, e1, e2, e3 = controls[0], controls[1], controls[2], controls[3]
     else:
-        target = t - m.delay + 1e-12
+        target = t - m.delay + _SWITCH_TOL
         best, best_t = -1, -np.inf
         for k in range(HISTORY):
             tk = row[_HIST_T + k]
@@ -542,6 +545,20 @@ def _effective_controls(m, row, controls, t):
             e3 = row[_HIST_U0 + 3 * _HIST_STRIDE + best]
     return (min(max(e0, 0.0), 1.0), min(max(e1, 0.0), 1.0), min(max(e2, 0.0), 1.0),
             min(max(e3, 0.0), 1.0), controls[4], controls[5])  # fmt: skip
+
+
+@kernel
+def _next_switch(m, row, t, remaining):
+    """s after t at which the next delayed command takes effect, if that is inside the next
+    ``remaining`` seconds (more than _SWITCH_TOL inside either end), else -1."""
+    if m.delay <= 0.0:
+        return -1.0
+    best = -1.0
+    for k in range(HISTORY):
+        dt = row[_HIST_T + k] + m.delay - t
+        if _SWITCH_TOL < dt < remaining - _SWITCH_TOL and (best < 0.0 or dt < best):
+            best = dt
+    return best
 
 
 @kernel
@@ -625,12 +642,20 @@ def _advance(m, row, controls, h, n_sub):
     work = np.empty((5, N_STATE))
     _load_state(row, y)
     g_y = gaps(m, y, int(row[Field.MODES]))
+    finite = True
     for _ in range(n_sub):
-        u = _effective_controls(m, row, controls, row[Field.T])
-        g_y = _substep(m, row, u, h, y, g_y, work, trial)
-        finite = True
-        for j in range(N_STATE):
-            finite = finite and np.isfinite(y[j])
+        remaining = h
+        while finite and remaining > 0.0:
+            # A delayed command takes effect inside the substep: split it there, so that the
+            # delay is exact at any substep (not rounded to one).
+            t = row[Field.T]
+            switch = _next_switch(m, row, t, remaining)
+            piece = remaining if switch < 0.0 else switch
+            u = _effective_controls(m, row, controls, t)
+            g_y = _substep(m, row, u, piece, y, g_y, work, trial)
+            remaining = 0.0 if switch < 0.0 else remaining - piece
+            for j in range(N_STATE):
+                finite = finite and np.isfinite(y[j])
         if not finite:
             row[Field.STATUS] = STATUS_NONFINITE
             break
