@@ -240,9 +240,9 @@ def test_locked_elbow_equals_the_papers_consistent_torque_drive():
         paper[[PF.PHI1, PF.PHI2, PF.DPHI1, PF.DPHI2]] = (math.pi / 2 - 0.1, 0.3, -1.0, 2.0)
         ours = release_from_lean(p, math.degrees(0.1), phi2=0.3, dphi1=-1.0, dphi2=2.0)
         controls = np.array([0.0, 0.0, 0.0, 0.0, torque, 0.0])
-        for _ in range(100):  # 1 s
-            paper_ix.advance(scenario.model.body, drive, paper, torque, 1e-3, 10)
-            ix.advance(p.vector(), ours, controls, 1e-3, 10)
+        for _ in range(100):  # 1 s, in steps fine enough that the two step rules do not matter
+            paper_ix.advance(scenario.model.body, drive, paper, torque, 1e-4, 100)
+            ix.advance(p.vector(), ours, controls, 1e-4, 100)
         got = ours[[F.PHI1, F.DPHI1, F.PHI2, F.DPHI2]]
         want = paper[[PF.PHI1, PF.DPHI1, PF.PHI2, PF.DPHI2]]
         errors.append(np.abs(got - want).max())

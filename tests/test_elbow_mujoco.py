@@ -109,7 +109,8 @@ def test_locked_elbow_equals_the_papers_consistent_torque_drive(torque):
     row = initial_row(scenario, drive)
     q0 = (math.pi / 2 - 0.1, 0.3, -1.0, 2.0)
     row[[F.PHI1, F.PHI2, F.DPHI1, F.DPHI2]] = q0
-    h, n = 1e-3, 1000
+    # steps fine enough that the paper's step rule (it splits a fast arm's steps) does not matter
+    h, n = 1e-4, 10000
     paper_ix.advance(scenario.model.body, drive, row, torque, h, n)
     s = _rk4(CHAIN.record(), np.array([q0[0], q0[2], q0[1], q0[3], 0.0, 0.0]), torque, 0.0, h,
              n, locked=True)  # fmt: skip

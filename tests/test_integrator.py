@@ -142,3 +142,19 @@ def test_arm_entering_its_end_stop_fast_is_resolved_within_a_long_step(before_st
     angles, rates = [row[F.PHI1], row[F.PHI2]], [row[F.DPHI1], row[F.DPHI2]]
     np.testing.assert_allclose(angles, ref.final_state[[0, 2]], rtol=0, atol=1e-3)
     np.testing.assert_allclose(rates, ref.final_state[[1, 3]], rtol=0, atol=0.05)
+
+
+@pytest.mark.parametrize("seed", [0, 2, 5])
+def test_whole_episode_of_end_stop_bounces_converges_at_the_default_substep(seed):
+    """Issue 20's setting: random torques of up to 1466 N m bounce the arm off both end stops
+    for a whole episode. At 1 ms the peak is that of 0.1 ms to 1e-3 (it was 3 % off at seed 5:
+    1e-4 rad lost per bounce to the stops' damping, stepped at its stability bound)."""
+    from fallenv.accuracy import episode
+    from fallenv.envs import ForwardFallEnv
+
+    kw = dict(v0=0.0, ground_stiffness=87012.7, ground_damping=23044.06,
+              dynamics="consistent", max_torque=1466.37)  # fmt: skip
+    coarse, fine, finer = (episode(ForwardFallEnv, kw, h, seed) for h in (1e-3, 1e-4, 5e-5))
+    assert fine["peak_force_y"] == pytest.approx(finer["peak_force_y"], rel=1e-4)
+    assert coarse["peak_force_y"] == pytest.approx(fine["peak_force_y"], rel=1e-3)
+    assert coarse["touchdown_time"] == pytest.approx(fine["touchdown_time"], abs=1e-3)

@@ -42,10 +42,16 @@ hand, shoulder end stops) on their effective inertia. RK4 is stable up to 2.78."
 STIFFNESS_LIMIT = 0.2
 """Largest h * omega of a step, omega their highest natural frequency (RK4 is stable up to 2.83;
 at 0.5 it loses 2e-4 of an oscillation's amplitude per step)."""
-STOP_LIMIT = 0.5
-"""Largest h * omega in the shoulder's end stops: the soft limit of a range of motion, not a
-measured spring, so 2e-4 of amplitude per step is accurate enough (at 1 ms the stops are not
-split, as they were designed)."""
+STOP_LIMIT = 0.2
+"""Largest h * omega in the shoulder's end stops. At 0.5 (with the stop's damping under the
+stability limit ``DAMPING_LIMIT`` only) each bounce cost 1e-4 rad of the arm's angle and a
+whole episode of random torques at 1 ms ended 3 % off in its peak (issue 20)."""
+STOP_DAMPING_LIMIT = 0.2
+"""Largest h * beta in an end stop, beta its damping's decay rate on the arm's inertia (an
+accuracy bound, tighter than the ground's stability bound ``DAMPING_LIMIT``)."""
+ROTATION_LIMIT = 0.05
+"""rad, largest turn of the torque-driven arm in one step (a strong drive swings it at tens of
+rad/s, and 5-ms steps then missed the held-out peak by 0.6 %)."""
 APPROACH_HORIZON = 0.01
 """s: an arm that would reach an end stop this soon at its current rate limits the step (see
 ``stable_step``)."""
@@ -168,13 +174,21 @@ def _gap(m, d, row, t, s, x0, kind):
     """The function whose sign change a step must not cross unnoticed: the hand's height y
     (kind 0: touchdown and lift-off); kinks of the right-hand side, where RK4 would lose its
     order: the ground's unclipped push -(k_y y + b_y y') (kind 1: where a ground that cannot pull
-    lets go), the depth into the shoulder's upper and lower end stops (kinds 2 and 3)."""
+    lets go), the depth into the shoulder's upper and lower end stops (kinds 2 and 3), and in a
+    stop the arm's rate into it (kind 4: the stop's damping acts only inward, ``stop_torque``,
+    so its torque has a kink where the arm turns round; 1 outside the stops)."""
     if kind == 0:
         return _hand_y(m, s)
     if kind == 2:
         return s[2] - d.phi2_max
     if kind == 3:
         return d.phi2_min - s[2]
+    if kind == 4:
+        if s[2] > d.phi2_max:
+            return s[3]
+        if s[2] < d.phi2_min:
+            return -s[3]
+        return 1.0
     phi2, dphi2, _ = _arm(d, row, t, s[2], s[3])
     y = hand_position(m.body, s[0], phi2)[1]
     dy = hand_velocity(m.body, s[0], s[1], phi2, dphi2)[1]
@@ -243,6 +257,8 @@ def stable_step(
     h = np.inf
     if d.prescribed and lam * t < 20.0:
         h = ARM_LIMIT / lam
+    if not d.prescribed:
+        h = limited_step(h, ROTATION_LIMIT, abs(dphi2))
     in_stop = not d.prescribed and (phi2 >= d.phi2_max or phi2 <= d.phi2_min)
     approach = np.inf
     if not d.prescribed and not in_stop:
@@ -272,7 +288,7 @@ def stable_step(
         depth = phi2 - d.phi2_max if phi2 >= d.phi2_max else d.phi2_min - phi2
         into = dphi2 if phi2 >= d.phi2_max else -dphi2
         inertia_inv = abs(a2t)
-        rate = max(rate, inertia_inv * d.stop_damping * depth)
+        h = limited_step(h, STOP_DAMPING_LIMIT, inertia_inv * d.stop_damping * depth)
         h = min(h, _stop_step(d, inertia_inv, into))
     h = limited_step(h, DAMPING_LIMIT, rate)
     if omega2 > 0.0:
@@ -295,12 +311,12 @@ def _substep(m, d, row, torque, h):
             break
         piece = min(remaining, stable_step(m, d, t, s, contact, row[Field.LAM]))
         s_end = rk4_step(m, d, row, t, s, piece, torque, contact, x0)
-        # Kinks inside the piece (a ground that cannot pull letting go, the arm entering or
-        # leaving an end stop): end the piece there, so that RK4 keeps its order. Before the
-        # touchdown search: a crossing located by one RK4 step through a kink is not located
-        # (an arm entering its stiff stop at 21 rad/s moved a touchdown by 2.5 ms).
+        # Kinks inside the piece (a ground that cannot pull letting go, the arm entering,
+        # leaving or turning round in an end stop): end the piece there, so that RK4 keeps its
+        # order. Before the touchdown search: a crossing located by one RK4 step through a kink
+        # is not located (an arm entering its stiff stop at 21 rad/s moved a touchdown by 2.5 ms).
         kink = piece
-        for kind in range(1, 4):
+        for kind in range(1, 5):
             if kind == 1 and (not contact or m.ground.adhesive):
                 continue
             if kind > 1 and d.prescribed:

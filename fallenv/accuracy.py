@@ -1,0 +1,229 @@
+"""Whole episodes over the accepted space: does the environment's substep give the results of
+finer ones? ``python -m fallenv.accuracy --env ForwardFall-v0 --settings 1000``.
+
+Each setting is drawn over every accepted argument of the environment (log-uniform for scales,
+uniform otherwise), played for a whole episode under random actions held over each control step
+(the same actions at every substep), at its substep ``dt`` and at ``dt / 10`` and ``dt / 20``.
+A **coarse-step error** is a setting where ``dt`` misses ``dt / 10`` by more than the stated
+tolerance while ``dt / 10`` and ``dt / 20`` agree within it (the finer two being converged,
+``dt`` is what is wrong). Settings whose finer two do not agree are counted apart
+(unresolved), and listed.
+
+Tolerances, as the README states them: ForwardFall-v0, peak F_y to 1e-3 relative or a thousandth
+of a body weight, touchdown to 1 ms; ForwardFallElbow-v0, the peak hand force to 0.5 % (or a
+thousandth of a body weight) and the trunk's impact speed to 0.1 %, the same outcome.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+IMPACT_WINDOW = 0.01
+"""s: ForwardFall-v0 has no trunk contact, so its claim stops at a trunk impact: an episode that
+ends in one is compared by its running peak this long before its end (at the impact the
+shoulder is driven into the ground through the hands, hundreds of body weights)."""
+
+Draw = Callable[[np.random.Generator, str | None], dict[str, Any]]
+
+
+def _log_uniform(rng: np.random.Generator, low: float, high: float) -> float:
+    return float(10.0 ** rng.uniform(math.log10(low), math.log10(high)))
+
+
+def _scale(rng: np.random.Generator, low: float, high: float, zero: float = 0.1) -> float:
+    """0 with probability ``zero``, else log-uniform in [low, high]."""
+    return 0.0 if rng.random() < zero else _log_uniform(rng, low, high)
+
+
+def draw_paper(rng: np.random.Generator, mode: str | None = None) -> dict[str, Any]:
+    """A ForwardFall-v0 setting over its accepted arguments (``fallenv.envs.paper.spec``);
+    ``mode`` None: action mode in 80 % of the draws, baseline otherwise."""
+    if mode is None:
+        mode = "action" if rng.random() < 0.8 else "baseline"
+    kw: dict[str, Any] = {
+        "mode": mode,
+        "dynamics": str(rng.choice(["paper", "consistent"])),
+        "adhesive": bool(rng.random() < 0.5),
+        "v0": float(rng.uniform(0.0, 5.0)),
+        "ground_stiffness": _scale(rng, 10.0, 1e6, 0.05),
+        "ground_damping": _scale(rng, 1.0, 1e5),
+        "physics_dt": float(rng.choice([1e-3, 1e-3, 2e-3, 2.5e-3, 5e-3])),
+    }
+    if kw["mode"] == "action":
+        kw["max_torque"] = _log_uniform(rng, 1.0, 2000.0)
+        kw["initial_lean_deg"] = float(rng.uniform(0.0, 45.0))
+        kw["range_of_motion_deg"] = (float(rng.uniform(-180.0, 0.0)),
+                                     float(rng.uniform(1.0, 180.0)))  # fmt: skip
+    else:
+        kw["arm_angle_deg"] = float(rng.uniform(0.0, 89.0))
+        kw["lam"] = _log_uniform(rng, 0.1, 100.0)
+    return kw
+
+
+def draw_elbow(rng: np.random.Generator, mode: str | None = None) -> dict[str, Any]:
+    """A ForwardFallElbow-v0 setting over its accepted arguments (``fallenv.envs.elbow.spec``)."""
+    kw: dict[str, Any] = {
+        "strength": str(rng.choice(["young_male", "young_female", "older_female"])),
+        "surface": str(rng.choice(["rigid", "padded"])),
+        "start": str(rng.choice(["release", "kneeling"])),
+        "actuation": str(rng.choice(["net", "excitations"])),
+        "v0": float(rng.uniform(0.0, 2.0)),
+        "initial_lean_deg": float(rng.uniform(0.0, 20.0)),
+        "delay": 0.0 if rng.random() < 0.5 else float(rng.uniform(0.0, 0.06)),
+    }
+    return kw
+
+
+@dataclass(frozen=True)
+class Target:
+    """An environment, how to draw its settings, its tolerances."""
+
+    make: Callable[..., Any]
+    draw: Draw
+    rtol_peak: float
+    rtol_speed: float
+    atol_touchdown: float
+    impact_ends: bool
+    """The model has no trunk contact: a trunk impact ends what the model means
+    (``IMPACT_WINDOW``)."""
+
+
+def _targets() -> dict[str, Target]:
+    from fallenv.envs import ForwardFallEnv
+    from fallenv.envs.elbow import ForwardFallElbowEnv
+
+    return {
+        "ForwardFall-v0": Target(ForwardFallEnv, draw_paper, 1e-3, math.inf, 1e-3, True),
+        "ForwardFallElbow-v0": Target(ForwardFallElbowEnv, draw_elbow, 5e-3, 1e-3, math.inf, False),
+    }
+
+
+def episode(make: Callable[..., Any], kwargs: dict[str, Any], dt: float, seed: int) -> dict:
+    """The last ``info`` of an episode at substep dt under random actions drawn from ``seed``,
+    with the running peak after every step (``peaks``)."""
+    env = make(**{**kwargs, "physics_dt": dt})
+    env.reset(seed=seed)
+    rng = np.random.default_rng(seed)
+    shape = env.action_space.shape
+    peaks = []
+    while True:
+        a = rng.uniform(-1.0, 1.0, shape).astype(np.float32)
+        _, _, terminated, truncated, info = env.step(a)
+        peaks.append(info["peak_force_y"])
+        if terminated or truncated:
+            return {
+                **info,
+                "body_weight": float(env.engine.body_weight),
+                "peaks": peaks,
+                "control_dt": env.config.control_dt,
+            }
+
+
+def _before_impact(runs: list[dict], steps: int) -> list[dict]:
+    """The runs' peaks ``steps`` control steps before the first run's end (a trunk impact):
+    what the model means (``IMPACT_WINDOW``)."""
+    k = min(len(r["peaks"]) for r in runs) - 1 - steps
+    if k < 0:
+        return [{**r, "peak_force_y": 0.0} for r in runs]
+    return [{**r, "peak_force_y": r["peaks"][k]} for r in runs]
+
+
+def _close(a: dict, b: dict, t: Target, weight: float) -> bool:
+    """Whether two runs of a setting agree within the target's tolerances."""
+    peak_a, peak_b = a["peak_force_y"], b["peak_force_y"]
+    if not math.isclose(peak_a, peak_b, rel_tol=t.rtol_peak, abs_tol=1e-3 * weight):
+        return False
+    ta, tb = a["touchdown_time"], b["touchdown_time"]
+    touched = math.isfinite(ta) or math.isfinite(tb)
+    if math.isfinite(t.atol_touchdown) and touched and not abs(ta - tb) <= t.atol_touchdown:
+        return False
+    if not math.isfinite(t.rtol_speed):
+        return True
+    if bool(a.get("arrested")) != bool(b.get("arrested")):
+        return False
+    sa, sb = a.get("trunk_impact_speed", math.nan), b.get("trunk_impact_speed", math.nan)
+    if math.isnan(sa) or math.isnan(sb):
+        return math.isnan(sa) == math.isnan(sb)
+    return math.isclose(sa, sb, rel_tol=t.rtol_speed)
+
+
+def explore(
+    env_id: str, n: int, seed: int = 0, mode: str | None = None, progress: bool = True
+) -> dict[str, Any]:
+    """Draw ``n`` settings of ``env_id`` (ForwardFall-v0: of ``mode``, or both) and compare
+    each at dt, dt / 10 and dt / 20."""
+    t = _targets()[env_id]
+    rng = np.random.default_rng(seed)
+    coarse, unresolved, at_impact = [], [], []
+    worst = (0.0, None)
+    for i in range(n):
+        if progress and i and i % 100 == 0:
+            print(f"{i}/{n}: {len(coarse)} coarse-step errors, {len(unresolved)} unresolved",
+                  file=sys.stderr, flush=True)  # fmt: skip
+        kwargs = t.draw(rng, mode)
+        dt = kwargs["physics_dt"] if "physics_dt" in kwargs else t.make().config.physics_dt
+        runs = [episode(t.make, kwargs, h, seed=i) for h in (dt, dt / 10, dt / 20)]
+        weight = runs[0]["body_weight"]
+        if t.impact_ends and any(r.get("trunk_impact") for r in runs):
+            at_impact.append(kwargs)
+            steps = math.ceil(IMPACT_WINDOW / runs[0]["control_dt"] - 1e-9)
+            runs = _before_impact(runs, steps)
+        if not _close(runs[1], runs[2], t, weight):
+            unresolved.append(kwargs)
+            continue
+        if not _close(runs[0], runs[1], t, weight):
+            coarse.append(kwargs)
+        ref = runs[1]["peak_force_y"]
+        err = abs(runs[0]["peak_force_y"] - ref) / max(abs(ref), 1e-3 * weight)
+        if err > worst[0]:
+            worst = (err, kwargs)
+    return {
+        "settings": n,
+        "coarse": coarse,
+        "unresolved": unresolved,
+        "at_impact": at_impact,
+        "worst_peak": worst,
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m fallenv.accuracy", description=__doc__.split(
+        "\n\n")[0])  # fmt: skip
+    parser.add_argument("--env", default="ForwardFall-v0", choices=sorted(_targets()))
+    parser.add_argument("--settings", type=int, default=200, help="settings drawn (>= 1)")
+    parser.add_argument("--seed", type=int, default=0, help="the draw's seed (>= 0)")
+    parser.add_argument(
+        "--mode", choices=("action", "baseline"), default=None,
+        help="ForwardFall-v0: only this mode (default: both, 80 %% action)",
+    )  # fmt: skip
+    args = parser.parse_args(argv)
+    if args.settings < 1:
+        parser.error(f"--settings must be >= 1, got {args.settings}")
+    if args.seed < 0:
+        parser.error(f"--seed must be >= 0, got {args.seed}")
+    if args.mode is not None and args.env != "ForwardFall-v0":
+        parser.error(f"--mode is ForwardFall-v0's, not {args.env}'s")
+    r = explore(args.env, args.settings, args.seed, args.mode)
+    print(f"{args.env}: {r['settings']} settings, whole episodes, random actions; "
+          f"{len(r['coarse'])} coarse-step errors, {len(r['unresolved'])} unresolved "
+          f"(dt / 10 and dt / 20 disagree), {len(r['at_impact'])} compared up to a trunk impact; "
+          f"worst peak difference {r['worst_peak'][0]:.2e}")  # fmt: skip
+    modes = sorted({kw["mode"] for kw in r["coarse"] + r["unresolved"] if "mode" in kw})
+    for mode in modes:
+        n_coarse = sum(kw.get("mode") == mode for kw in r["coarse"])
+        print(f"  mode={mode}: {n_coarse} coarse-step errors")
+    for kind in ("coarse", "unresolved"):
+        for kw in r[kind]:
+            print(f"  {kind}: {kw}")
+    return 1 if r["coarse"] else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

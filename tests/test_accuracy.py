@@ -1,0 +1,39 @@
+"""Whole episodes over the accepted space (``fallenv.accuracy``): the default substep gives the
+results of ten and twenty times finer ones, within the README's tolerances."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from fallenv import accuracy
+
+
+def test_action_mode_whole_episodes_have_no_coarse_step_error():
+    r = accuracy.explore("ForwardFall-v0", 300, seed=1, mode="action", progress=False)
+    assert r["coarse"] == [], r["coarse"]
+    assert len(r["unresolved"]) <= 3  # finer steps that disagree are listed, not hidden
+
+
+def test_a_difference_over_the_tolerance_is_an_error():
+    t = accuracy._targets()["ForwardFall-v0"]
+    a = {"peak_force_y": 1000.0, "touchdown_time": 0.2}
+    assert accuracy._close(a, dict(a), t, 657.0)
+    assert not accuracy._close(a, {**a, "peak_force_y": 1002.0}, t, 657.0)
+    assert not accuracy._close(a, {**a, "touchdown_time": 0.2015}, t, 657.0)
+    e = accuracy._targets()["ForwardFallElbow-v0"]
+    b = {"peak_force_y": 1000.0, "touchdown_time": math.inf, "arrested": True,
+         "trunk_impact_speed": math.nan}  # fmt: skip
+    assert accuracy._close(b, dict(b), e, 700.0)
+    assert not accuracy._close(b, {**b, "arrested": False}, e, 700.0)
+    assert not accuracy._close(b, {**b, "trunk_impact_speed": 0.4}, e, 700.0)
+
+
+def test_bad_arguments_are_refused_by_name(capsys):
+    with pytest.raises(SystemExit):
+        accuracy.main(["--settings", "0"])
+    assert "--settings" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        accuracy.main(["--env", "ForwardFallElbow-v0", "--mode", "action"])
+    assert "--mode" in capsys.readouterr().err
