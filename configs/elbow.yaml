@@ -18,7 +18,7 @@ ForwardFallElbow-v0:
     surface: [rigid, padded]
     v0: [0.0, 1.0]                    # m/s, uniform: from a release to a 1-m/s stumble
     reaction_time: 0.1                # s, no excitation before it (the strategies wait as long)
-    unarrested_penalty: 20.0          # body weights at t_max if never at rest (as a trunk impact)
+    unarrested_penalty: 20.0          # body weights once if not arrested (failed, or t_max)
   n_steps: 512
   batch_size: 2048
   n_epochs: 5

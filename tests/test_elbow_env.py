@@ -282,3 +282,21 @@ def test_unarrested_penalty_is_charged_once_at_t_max_without_an_arrest():
         assert not terminated
         impacts.append(info["reward_impact"])
     assert impacts[-1] == -5.0 and all(x == 0.0 for x in impacts[:-1])
+
+
+def test_unarrested_penalty_is_charged_once_at_a_failed_arrest():
+    """A fall that lands on the trunk faster than 0.5 m/s pays unarrested_penalty on top of the
+    impact term, on the step it fails; a fall that does not fail pays it nowhere."""
+    rewards = {}
+    for penalty in (0.0, 5.0):
+        env = ForwardFallElbowEnv(unarrested_penalty=penalty)
+        env.reset(seed=0)
+        impacts, terminated, truncated = [], False, False
+        while not (terminated or truncated):
+            _, _, terminated, truncated, info = env.step(np.full(2, -1.0, np.float32))
+            impacts.append(info["reward_impact"])
+        assert info["failed_arrest"] and terminated
+        rewards[penalty] = impacts
+    plain, charged = rewards[0.0], rewards[5.0]
+    assert plain[-1] < 0.0 and charged[-1] == pytest.approx(plain[-1] - 5.0)
+    assert charged[:-1] == plain[:-1]

@@ -114,7 +114,7 @@ ARGUMENTS = (
     # per second, trained no better in two seeds (README, "The elbow model")
     EFFORT_COST_WEIGHT,
     Argument("unarrested_penalty", 0.0, Number(0.0, 1e6),
-             "body weights charged at t_max if the fall was not arrested (in reward_impact)"),
+             "body weights charged once if the fall is not arrested (a failed arrest, or t_max)"),
     ARREST_HOLD,
     ARREST_BODY_RATE,
     replace(ARREST_RATE, doc="rad/s, shoulder and elbow slower than this are at rest"),
@@ -409,11 +409,11 @@ agent moves before a person could (73-114 ms of muscle latency after a release, 
 peak_{t-1}) / W`` (an episode's sum is -peak F_y / W, both hands), ``reward_impact =
 -impact_penalty x v / 0.5 m/s`` on the step the trunk first touches the floor at speed v
 (so ``impact_penalty`` body weights at DeGoede & Ashton-Miller's (2003) failed-arrest line,
-more the faster it lands, nothing for a gentle touch; ``unarrested_penalty`` body weights more
-on the step that reaches ``t_max`` without an arrest, so that a fall held on the hands that
-never comes to rest is not free), ``reward_effort =
--effort_cost_weight x |action|^2`` (net actuation; with four excitations, the sum of their
-squares, in [0, 4]).
+more the faster it lands, little for a gentle touch; ``unarrested_penalty`` body weights more
+on the last step of an episode without an arrest: a failed arrest, so that the reward steps at
+the line the outcome is judged by, or ``t_max`` reached, so that a fall held on the hands that
+never comes to rest is not free), ``reward_effort = -effort_cost_weight x |action|^2`` (net
+actuation; with four excitations, the sum of their squares, in [0, 4]).
 
 ## Episode End
 Terminated when the fall is **arrested** (hands or trunk on the floor, body 1 slower than

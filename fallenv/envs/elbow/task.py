@@ -111,7 +111,8 @@ class Task(NamedTuple):
     reaction_time: float
     """s, every excitation is held at zero in the control steps that start before this."""
     unarrested_penalty: float
-    """body weights charged on the step that reaches t_max without an arrest."""
+    """body weights charged on the last step of an episode without an arrest (a failed arrest,
+    or t_max reached)."""
 
 
 @kernel
@@ -298,7 +299,9 @@ def task_step(
     effort = 0.0 if reacting else effort_of(task, a0, a1, u)
     reward_peak, reward_impact, reward_effort = reward(task, row, prev_peak, effort, speed)
     terminated, truncated = termination(task, row)
-    if truncated:  # held on the hands or the trunk, or still falling, but never at rest
+    # Not arrested, by a fast trunk landing or by never coming to rest before t_max: the same
+    # price, a step at the failed-arrest line that the continuous impact term does not make.
+    if truncated or (terminated and flag(row[TaskField.FAILED_ARREST])):
         reward_impact -= task.unarrested_penalty
     out[Out.REWARD_PEAK] = reward_peak
     out[Out.REWARD_IMPACT] = reward_impact
