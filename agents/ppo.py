@@ -1,44 +1,63 @@
 """``ppo``: a policy trained by ``train/ppo.py``, loaded from its run folder, for the
 environment it was trained on (any registered one).
 
-A run folder holds ``model.zip`` and ``vecnormalize.pkl`` (final), ``best/`` (best by periodic
-evaluation) and ``checkpoints/``. The observation is normalised with the saved statistics, frozen,
-and the action is the policy's deterministic one. A policy trained with ``frame_stack`` n sees
+A run folder holds ``model.zip``, ``vecnormalize.pkl`` and ``vecnormalize.npz`` (final),
+``best/`` (best by periodic evaluation) and ``checkpoints/``. Nothing of the folder is unpickled
+(``train.common.run_files``): the policy is rebuilt from the run's checked ``config.yaml`` and
+takes the weights of ``model.zip``, the statistics come from ``vecnormalize.npz``. The
+observation is normalised with the saved statistics, frozen, and the action is the policy's
+deterministic one. A policy trained with ``frame_stack`` n sees
 the last n normalised observations, oldest first, zeros before the episode's first (as SB3's
 VecFrameStack gives them); n is the model's observation size over one observation's (the
-statistics', which are of single observations, or the environment's at ``reset``). The model's
-training schedules are not unpickled (inference needs none), so models of any version of
-``train/ppo.py`` load, also those that pickled a schedule class of the project's scripts.
+statistics', which are of single observations, or the environment's at ``reset``).
 """
 
 from __future__ import annotations
 
-import pickle
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from fallenv.envs.single import FallEnv
+from train.common.run_files import RunFileError, load_statistics, read_model, restore, stats_path
 
 
 def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:
-    """(model zip, VecNormalize pickle) of a run: ``which`` is "final" or "best"."""
+    """(model zip, statistics ``.npz``) of a run, both checked readable: ``which`` is "final"
+    or "best"; ``RunFileError`` naming the file otherwise."""
     run = Path(run)
     folder = run / "best" if which == "best" else run
     model = folder / ("best_model.zip" if which == "best" else "model.zip")
-    stats = folder / "vecnormalize.pkl"
-    for path in (model, stats):
-        if not path.is_file():
-            raise FileNotFoundError(f"{path} not found: is {run} a finished run of train/ppo.py?")
+    stats = stats_path(folder / "vecnormalize.pkl")
+    if not model.is_file():
+        raise FileNotFoundError(f"{model} not found: is {run} a finished run of train/ppo.py?")
+    # both read (nothing unpickled): a corrupted, empty or truncated file is named here, before
+    # any work, with what to do about an older run's missing .npz
+    read_model(model)
+    load_statistics(stats)
     return model, stats
 
 
-def _zero(_progress_remaining: float) -> float:
-    return 0.0
+def rebuild(run: str | Path, model_path: Path) -> Any:
+    """The PPO model of ``run`` built from its checked ``config.yaml`` with the weights of
+    ``model_path`` (nothing unpickled); ``RunFileError`` naming the run if they do not fit."""
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecFrameStack
 
+    from fallenv.envs.sb3 import sb3_vec_env
+    from train.common.config import ConfigError, read_run_config
 
-_INFERENCE_ONLY = {"learning_rate": 0.0, "lr_schedule": _zero, "clip_range": _zero}
-"""Saved training schedules replaced on load: inference uses none of them."""
+    try:
+        cfg = read_run_config(run)[0]
+    except (ConfigError, FileNotFoundError) as e:
+        raise RunFileError(f"{run}: {e}") from None
+    env = sb3_vec_env(cfg.env_id)(1, **cfg.env_arguments())
+    if cfg.frame_stack > 1:
+        env = VecFrameStack(env, cfg.frame_stack)
+    model = PPO(cfg.policy, env, device="cpu", verbose=0, **cfg.ppo_kwargs())
+    restore(model, read_model(model_path), model_path)
+    return model
 
 
 class PPOPolicy:
@@ -48,19 +67,16 @@ class PPOPolicy:
     envs = None
 
     def __init__(self, run: str | Path, which: str = "final", name: str = "ppo") -> None:
-        from stable_baselines3 import PPO
-
-        model_path, stats_path = model_files(run, which)
+        model_path, stats = model_files(run, which)
         self.run = Path(run)
         self.name = name
-        self.model = PPO.load(model_path, device="cpu", custom_objects=_INFERENCE_ONLY)
-        with open(stats_path, "rb") as f:
-            vecnorm = pickle.load(f)
-        self._obs_rms = vecnorm.obs_rms if vecnorm.norm_obs else None
-        self._clip = float(vecnorm.clip_obs)
-        self._eps = float(vecnorm.epsilon)
+        self.model = rebuild(run, model_path)
+        s = load_statistics(stats)
+        self._mean, self._var = (s.obs_mean, s.obs_var) if s.norm_obs else (None, None)
+        self._clip = s.clip_obs
+        self._eps = s.epsilon
         self._size = int(self.model.observation_space.shape[-1])
-        frame = self._size if self._obs_rms is None else int(np.size(self._obs_rms.mean))
+        frame = self._size if self._mean is None else int(np.size(self._mean))
         self._frames(frame)
 
     def _frames(self, frame: int) -> None:
@@ -75,10 +91,9 @@ class PPOPolicy:
         self._stack = np.zeros(self._size, dtype=np.float32)
 
     def normalise(self, obs: np.ndarray) -> np.ndarray:
-        if self._obs_rms is None:
+        if self._mean is None:
             return np.asarray(obs, dtype=np.float32)
-        rms = self._obs_rms
-        z = (np.asarray(obs, dtype=np.float64) - rms.mean) / np.sqrt(rms.var + self._eps)
+        z = (np.asarray(obs, dtype=np.float64) - self._mean) / np.sqrt(self._var + self._eps)
         return np.clip(z, -self._clip, self._clip).astype(np.float32)
 
     def reset(self, env: FallEnv | None) -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -89,9 +90,12 @@ def _fake_run(path: Path, model: bool = True) -> Path:
     (path / "config.yaml").write_text(
         (path / "config.yaml").read_text() + "run:\n  seed: 0\n  segment: 0\n"
     )
-    if model:
-        (path / "model.zip").write_bytes(b"")
-        (path / "vecnormalize.pkl").write_bytes(b"")
+    if model:  # an untrained model's files, as train/ppo.py writes them
+        from train.common.config import read_run_config
+        from train.common.training import build, save
+
+        cfg = read_run_config(path)[0]
+        save(build(replace(cfg, n_envs=2), seed=0, n_eval_envs=1)[0], path)
     return path
 
 

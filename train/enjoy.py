@@ -110,10 +110,10 @@ def main(argv: list[str] | None = None) -> list[dict]:
         env_id, env_kwargs = cfg.env_id, cfg.env_arguments()
         options = parse_options(args.overrides)
         make_env(env_id, **env_kwargs).reset(seed=args.seed, options=options or None)
+        policy = agents.make("ppo", run=run, which=args.which)  # a corrupted file: named here
     except (FileNotFoundError, ConfigError, ValueError, TypeError) as e:
         p.error(str(e))
 
-    policy = agents.make("ppo", run=run, which=args.which)
     if video is None:
         env = make_env(env_id, render_mode="human", **env_kwargs)
         try:

@@ -17,6 +17,8 @@ from typing import Any, NamedTuple
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, EvalCallback
 
+from train.common.run_files import atomic_write, save_vecnormalize
+
 
 class TaskEpisode(NamedTuple):
     """What the task metrics read from a finished episode's info."""
@@ -104,12 +106,36 @@ class TaskEvalCallback(EvalCallback):
 
 
 class SaveVecNormalizeOnBest(BaseCallback):
-    """Called by EvalCallback on a new best model: save the matching VecNormalize statistics."""
+    """Called by EvalCallback on a new best model: save the matching VecNormalize statistics
+    (SB3's pickle and the safe ``.npz``, ``train.common.run_files``)."""
 
     def __init__(self, path: Path) -> None:
         super().__init__()
         self.path = path
 
     def _on_step(self) -> bool:
-        self.model.get_vec_normalize_env().save(str(self.path))
+        save_vecnormalize(self.model.get_vec_normalize_env(), self.path)
+        return True
+
+
+class Checkpoints(BaseCallback):
+    """Every ``save_freq`` calls: ``ppo_vecnormalize_<steps>_steps.pkl`` and ``.npz``, then
+    ``ppo_<steps>_steps.zip`` (SB3's CheckpointCallback's names), each written atomically and
+    the model last, so that a checkpoint whose zip exists is whole."""
+
+    def __init__(self, save_freq: int, folder: Path) -> None:
+        super().__init__()
+        self.save_freq, self.folder = save_freq, Path(folder)
+
+    def _init_callback(self) -> None:
+        self.folder.mkdir(parents=True, exist_ok=True)
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            steps = self.num_timesteps
+            vecnorm = self.model.get_vec_normalize_env()
+            if vecnorm is not None:
+                save_vecnormalize(vecnorm, self.folder / f"ppo_vecnormalize_{steps}_steps.pkl")
+            model_path = self.folder / f"ppo_{steps}_steps.zip"
+            atomic_write(model_path, lambda tmp: self.model.save(tmp))
         return True

@@ -23,6 +23,7 @@ from train.common.plots import (
     plot_traces,
 )
 from train.common.reports import envelope_markdown, markdown_table, write_episodes, write_rows
+from train.common.run_files import RunFileError
 from train.common.runner import make_agents, make_env, play_agents, run_episode
 from train.common.scenarios import (
     ENVELOPES,
@@ -80,7 +81,7 @@ def check_inputs(
         try:
             model_files(run, which)
             cfg = read_run_config(run)[0]
-        except (FileNotFoundError, ConfigError) as e:
+        except (FileNotFoundError, ConfigError, RunFileError) as e:
             raise InputError(str(e)) from e
         trained.append((cfg.env_id, cfg.env_arguments()))
     for run, kw in zip(runs[1:], trained[1:], strict=True):

@@ -18,13 +18,27 @@ from pathlib import Path
 
 import torch
 from stable_baselines3 import PPO
-from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import ResultsWriter
 from stable_baselines3.common.vec_env import VecEnv, VecFrameStack, VecMonitor, VecNormalize
 
 from fallenv.envs.sb3 import sb3_vec_env
-from train.common.callbacks import SaveVecNormalizeOnBest, TaskEvalCallback, TaskMetrics
-from train.common.config import TrainConfig, schedule, write_run_config
+from train.common.callbacks import (
+    Checkpoints,
+    SaveVecNormalizeOnBest,
+    TaskEvalCallback,
+    TaskMetrics,
+)
+from train.common.config import TrainConfig, write_run_config
+from train.common.run_files import (
+    apply_statistics,
+    atomic_write,
+    load_statistics,
+    read_model,
+    restore,
+    save_vecnormalize,
+    stats_path,
+)
 from train.common.seeds import N_EVAL_ENVS, env_seeds
 
 INFO_KEYWORDS = ("peak_force_y", "arrested", "trunk_impact")
@@ -70,7 +84,9 @@ def build(
     """(model, training env, eval env, training VecMonitor), seeded from ``seed``; no files.
 
     The environments are ``cfg.env_id``'s batched SB3 VecEnv. ``resume_from`` = (model zip,
-    VecNormalize pickle) continues a saved model. The envs are VecNormalize, inside a
+    VecNormalize pickle) continues a saved model: the model is built from ``cfg`` and takes the
+    zip's weights and counters and the statistics of the ``.npz`` beside the pickle (nothing
+    is unpickled, ``train.common.run_files``). The envs are VecNormalize, inside a
     VecFrameStack when ``frame_stack`` > 1 (rl-zoo3's order: the statistics are of single
     observations, so the saved pickle stays that of a plain run).
     """
@@ -82,23 +98,17 @@ def build(
     monitor = VecMonitor(vec_env(cfg.n_envs, **env_kwargs), info_keywords=INFO_KEYWORDS)
     eval_base = VecMonitor(vec_env(n_eval_envs, **env_kwargs))
     norm = cfg.normalize_kwargs() or {"norm_obs": False, "norm_reward": False}
+    train_env = VecNormalize(monitor, gamma=cfg.gamma, **norm)
     if resume_from is not None:
-        train_env = VecNormalize.load(str(resume_from[1]), monitor)
-        train_env.training = True
-    else:
-        train_env = VecNormalize(monitor, gamma=cfg.gamma, **norm)
+        apply_statistics(load_statistics(stats_path(resume_from[1])), train_env)
     eval_env = VecNormalize(eval_base, training=False, norm_obs=norm["norm_obs"], norm_reward=False)
     if cfg.frame_stack > 1:
         train_env = VecFrameStack(train_env, cfg.frame_stack)
         eval_env = VecFrameStack(eval_env, cfg.frame_stack)
+    model = PPO(cfg.policy, train_env, seed=seed, device="cpu", verbose=0, **cfg.ppo_kwargs())
     if resume_from is not None:
-        kw = cfg.ppo_kwargs()
-        # SB3's own schedules, also for models of older versions that pickled a project class
-        custom = {k: kw[k] for k in ("learning_rate", "clip_range")}
-        custom["lr_schedule"] = schedule(cfg.learning_rate)
-        model = PPO.load(resume_from[0], env=train_env, device="cpu", custom_objects=custom)
-    else:
-        model = PPO(cfg.policy, train_env, seed=seed, device="cpu", verbose=0, **cfg.ppo_kwargs())
+        # the weights and counters only, read without unpickling (train.common.run_files)
+        restore(model, read_model(resume_from[0]), resume_from[0])
     # PPO(seed=s) seeded the envs s + i; give them their independent streams instead.
     model.get_env().seed(train_seeds)
     eval_env.seed(eval_seeds)
@@ -106,9 +116,10 @@ def build(
 
 
 def save(model: PPO, run: Path) -> None:
-    """The model and its VecNormalize statistics (``model.zip``, ``vecnormalize.pkl``)."""
-    model.save(run / "model.zip")
-    model.get_vec_normalize_env().save(str(run / "vecnormalize.pkl"))
+    """The model and its VecNormalize statistics (``model.zip``, ``vecnormalize.pkl`` and the
+    safe ``vecnormalize.npz``), each written atomically, the model last."""
+    save_vecnormalize(model.get_vec_normalize_env(), run / "vecnormalize.pkl")
+    atomic_write(run / "model.zip", lambda tmp: model.save(tmp))
 
 
 def latest_checkpoint(run: Path) -> tuple[Path, Path] | None:
@@ -156,12 +167,7 @@ def train(
     model.tensorboard_log = str(run / "tb")
     (run / "best").mkdir(exist_ok=True)
     callbacks: list[BaseCallback] = [
-        CheckpointCallback(
-            max(cfg.checkpoint_freq // cfg.n_envs, 1),
-            str(run / "checkpoints"),
-            name_prefix="ppo",
-            save_vecnormalize=True,
-        ),
+        Checkpoints(max(cfg.checkpoint_freq // cfg.n_envs, 1), run / "checkpoints"),
         TaskEvalCallback(
             eval_env,
             n_eval_episodes=cfg.n_eval_episodes,
