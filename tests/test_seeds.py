@@ -69,9 +69,11 @@ def test_vecenv_is_seeded_after_ppo_construction():
 def test_parse_seeds():
     assert seeds.parse_seeds("0-4") == [0, 1, 2, 3, 4]
     assert seeds.parse_seeds("3,1,7-8") == [3, 1, 7, 8]
-    for bad in ("4-0", "a", "1,1", "-1", ""):
+    for bad in ("4-0", "a", "1,1", "-1", "", "0-4294967296"):
         with pytest.raises(ValueError, match="--seeds"):
             seeds.parse_seeds(bad)
+    with pytest.raises(ValueError, match="at most 1000 runs"):  # refused before any list
+        seeds.parse_seeds("0-4294967295")
 
 
 @pytest.mark.slow

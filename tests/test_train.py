@@ -60,6 +60,7 @@ def test_string_number_is_rejected_with_the_key(tmp_path):
         ({"n_steps": True}, "n_steps"),
         ({"learning_rte": 1.0e-3}, "unknown key.*learning_rte; allowed: .*learning_rate"),
         ({"policy_kwargs": {"log_std_init": "-2"}}, "policy_kwargs.log_std_init"),
+        ({"policy_kwargs": {"log_std_init": 1000.0}}, r"log_std_init: must be in \[-10, 2\]"),
         ({"policy_kwargs": {"net_arc": [64]}}, "policy_kwargs: unknown key.*net_arc.*net_arch"),
         ({"policy_kwargs": {"net_arch": [64, 0]}}, "policy_kwargs.net_arch"),
         ({"policy": "MplPolicy"}, "policy: must be one of MlpPolicy"),
@@ -87,6 +88,8 @@ def test_bad_values_are_rejected(tmp_path, settings, match):
         ("learning_rate", -1.0, "> 0"),
         ("learning_rate", 0.0, "> 0"),
         ("learning_rate", "lin_0.0", "> 0"),
+        ("clip_range", "lin_inf", "finite"),
+        ("learning_rate", "lin_nan", "finite"),
         ("ent_coef", -0.01, ">= 0"),
         ("vf_coef", 0.0, "> 0"),
         ("max_grad_norm", 0.0, "> 0"),
@@ -161,11 +164,12 @@ def test_overrides_are_yaml_and_type_checked(tmp_path):
 
 @pytest.mark.slow
 def test_short_run_and_its_evaluation(tmp_path):
-    run = ppo.main(["--out", str(tmp_path / "run"), "--no-eval", *TINY])
+    run = ppo.main(["--out", str(tmp_path / "run"), "--no-comparison", *TINY])
     for name in ("config.yaml", "command.txt", "model.zip", "vecnormalize.pkl", "monitor.csv"):
         assert (run / name).is_file(), name
     assert (run / "best" / "best_model.zip").is_file()
     assert (run / "best" / "vecnormalize.pkl").is_file()
+    assert (run / "best" / "vecnormalize.npz").is_file()
     assert list((run / "checkpoints").glob("ppo_vecnormalize_*_steps.pkl"))
     assert list((run / "tb").iterdir())
     saved = yaml.safe_load((run / "config.yaml").read_text())
@@ -313,7 +317,9 @@ def test_a_bad_config_file_is_a_usage_error(tmp_path, capsys):
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory) -> Path:
     """One tiny finished run (3k steps), shared by the tests that only read it."""
-    return ppo.main(["--out", str(tmp_path_factory.mktemp("tiny") / "run"), "--no-eval", *TINY])
+    return ppo.main(
+        ["--out", str(tmp_path_factory.mktemp("tiny") / "run"), "--no-comparison", *TINY]
+    )
 
 
 @pytest.mark.parametrize(
@@ -600,3 +606,89 @@ def test_frame_stacked_run_plays_as_it_was_trained_and_resumes(tmp_path):
 
     ppo.main(["--resume", str(run), "--timesteps", "4000", "--no-eval"])
     assert PPO.load(run / "model.zip").observation_space.shape == (36,)
+
+
+def test_a_config_that_is_not_text_yaml_is_named(tmp_path):
+    binary = tmp_path / "model.zip"
+    binary.write_bytes(bytes(range(256)))
+    with pytest.raises(tc.ConfigError, match="not a text"):
+        tc.load(binary)
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("ForwardFall-v0: [unclosed\n")
+    with pytest.raises(tc.ConfigError, match="not valid YAML"):
+        tc.load(broken)
+
+
+# --- run folders: one writer, nothing foreign overwritten, nothing counted twice ---------------
+
+
+def _monitor_steps(run: Path) -> int:
+    rows = _monitor_rows(run)[2:]
+    return sum(int(row.split(",")[1]) for row in rows)
+
+
+@pytest.mark.slow
+def test_resume_from_a_checkpoint_cuts_the_monitor_to_it(tmp_path):
+    """As after a SIGKILL past the 2048-step checkpoint: the episodes logged after it are cut,
+    so monitor.csv counts no step twice (it counted 43,515 for 40,960 trained)."""
+    out = ppo.main(["--out", str(tmp_path / "run"), "--no-eval", *TINY])
+    trained = PPO.load(out / "model.zip").num_timesteps
+    assert _monitor_steps(out) <= trained
+    for name in ("model.zip", "vecnormalize.pkl", "vecnormalize.npz"):
+        (out / name).unlink()
+    for late in (out / "checkpoints").glob(f"*_{trained}_steps.*"):
+        late.unlink()  # killed after the 2048-step checkpoint, before the last
+    assert _monitor_steps(out) > 2048
+    ppo.main(["--resume", str(out), "--no-eval"])
+    assert _monitor_steps(out) <= PPO.load(out / "model.zip").num_timesteps
+
+
+@pytest.mark.slow
+def test_a_second_writer_is_refused_by_name(tmp_path, capsys):
+    from train.common.run_files import RunLock
+
+    out = tmp_path / "run"
+    out.mkdir()
+    held = RunLock(out)  # another process writing it (flock: per open file, so also here)
+    with pytest.raises(SystemExit) as exit_:
+        ppo.main(["--out", str(out), "--no-eval", *TINY])
+    assert exit_.value.code == 2 and "is being written by pid" in capsys.readouterr().err
+    held.release()
+    assert not (out / "config.yaml").exists()
+
+
+def test_a_folder_with_foreign_files_is_never_written_into(tmp_path, capsys):
+    out = tmp_path / "theirs"
+    out.mkdir()
+    (out / "monitor.csv").write_text("someone's data\n")
+    with pytest.raises(SystemExit) as exit_:
+        ppo.main(["--out", str(out), "--no-eval", *TINY])
+    assert exit_.value.code == 2 and "did not write (monitor.csv)" in capsys.readouterr().err
+    assert (out / "monitor.csv").read_text() == "someone's data\n"
+    assert sorted(p.name for p in out.iterdir()) == ["monitor.csv"]
+
+
+def test_a_run_stopped_before_its_first_checkpoint_says_how_to_clear_it(tmp_path, capsys):
+    out = tmp_path / "run"
+    out.mkdir()
+    tc.write_run_config(out / "config.yaml", tc.load(tc.DEFAULT_CONFIG), seed=0)
+    with pytest.raises(SystemExit) as exit_:
+        ppo.main(["--resume", str(out)])
+    assert exit_.value.code == 2 and f"rm -r {out}" in capsys.readouterr().err
+    with pytest.raises(SystemExit, match=f"rm -r {out}"):
+        ppo.main(["--out", str(out), "--no-eval", *TINY])
+
+
+@pytest.mark.slow
+def test_resume_refuses_fewer_steps_than_the_model_has(tiny_run, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        ppo.main(["--resume", str(tiny_run), "--timesteps", "1000"])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "--timesteps: the run is at" in err
+
+
+@pytest.mark.slow
+def test_no_eval_means_no_evaluation_at_all(tmp_path):
+    out = ppo.main(["--out", str(tmp_path / "run"), "--no-eval", *TINY])
+    assert (out / "model.zip").is_file()
+    assert not (out / "best").exists() and not (out / "evaluations.npz").exists()

@@ -15,8 +15,11 @@ The run folder (``--out``; default ``runs/<env id>/ppo_seed<SEED>``) receives ``
 (resolved, in the layout of ``configs/ppo.yaml`` plus ``run: {seed, segment}``), ``command.txt``
 (every command that trained it), ``tb/`` (TensorBoard, with the task metrics), ``monitor.csv``
 (every training episode; a resumed run appends to it), ``checkpoints/``, ``best/`` (best model by
-periodic evaluation, with its VecNormalize statistics), ``evaluations.npz``, and at the end
-``model.zip`` + ``vecnormalize.pkl`` and the comparison (``results.md``, CSV, plots, GIF).
+periodic evaluation, with its VecNormalize statistics; none with ``--no-eval``),
+``evaluations.npz``, and at the end ``model.zip`` + ``vecnormalize.pkl`` (and the safe
+``vecnormalize.npz`` the project reads, ``train/common/run_files.py``) and the comparison
+(``results.md``, CSV, plots, GIF; not with ``--no-comparison``). The folder is locked while the
+run writes it; a fresh run goes only into a folder without files of its own.
 Ctrl-C, SIGTERM or a crash saves the model and statistics before exiting; ``--resume RUN``
 continues to ``n_timesteps`` (``--timesteps`` extends the run, recorded in its config.yaml and
 command.txt). Every setting is checked before the run folder is written: the config's types
@@ -54,6 +57,7 @@ from train.common.config import (
     read_run_config,
 )
 from train.common.evaluation import evaluate_runs
+from train.common.run_files import RunFileError, RunLock, foreign_files, read_model
 from train.common.seeds import MAX_SEED, parse_seeds
 from train.common.training import Terminated, build, prepare_run, resume_files, train
 
@@ -73,7 +77,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs-dir", default=None, help="where run folders go (default runs/)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue the run in RUN")
     p.add_argument("--jobs", type=int, default=None, help="--seeds: runs at once (default cores)")
-    p.add_argument("--no-eval", action="store_true", help="skip the final comparison")
+    p.add_argument(
+        "--no-eval", action="store_true",
+        help="no evaluation: neither the periodic one (best/) nor the final comparison",
+    )  # fmt: skip
+    p.add_argument(
+        "--no-comparison", action="store_true",
+        help="skip the final comparison (the periodic evaluation keeps best/)",
+    )  # fmt: skip
     p.add_argument("--eval-scenarios", type=int, default=None, help="held-out set size")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="config overrides (YAML)")
     return p
@@ -100,7 +111,8 @@ def parse_args(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
         if ignored:
             p.error(
                 f"--resume continues a run with its saved config and seed; it does not take "
-                f"{', '.join(ignored)} (only --timesteps, --no-eval, --eval-scenarios)"
+                f"{', '.join(ignored)} (only --timesteps, --no-eval, --no-comparison, "
+                "--eval-scenarios)"
             )
     if args.seeds is not None and args.seed is not None:
         p.error("give --seed or --seeds, not both")
@@ -115,6 +127,30 @@ def parse_args(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
     if args.eval_scenarios is not None and args.eval_scenarios < 1:
         p.error(f"--eval-scenarios: must be >= 1, got {args.eval_scenarios}")
     return p, args
+
+
+_NOTHING_TO_RESUME = (
+    "it stopped before its first checkpoint and holds nothing to resume; clear it to start it "
+    "again:"
+)
+
+
+def _check_fresh(p: argparse.ArgumentParser, run: Path) -> None:
+    """A fresh run goes only into a new folder, or one holding nothing but what train/ppo.py
+    writes without a config.yaml yet (``--seeds``' train.log, a lock)."""
+    if run.exists() and not run.is_dir():
+        p.error(f"--out {run}: exists and is not a folder")
+    if (run / "config.yaml").exists():
+        hint = f"use --resume {run} or another --out"
+        if resume_files(run) is None:
+            hint = f"{_NOTHING_TO_RESUME} rm -r {shlex.quote(str(run))}"
+        raise SystemExit(f"{run} already holds a run: {hint}")
+    if foreign := foreign_files(run):
+        p.error(
+            f"--out {run}: holds files train/ppo.py did not write ({', '.join(foreign[:5])}"
+            f"{', ...' if len(foreign) > 5 else ''}): a run never writes into such a folder; "
+            "choose another --out"
+        )
 
 
 def run_folder(runs_dir: Path, env_id: str, seed: int) -> Path:
@@ -132,52 +168,66 @@ def main(
         return run_seeds(p, args, runs_dir)
 
     # 1. Configuration: a fresh run from the YAML, or the saved one of the run to resume.
+    lock = None
     try:
         if args.resume:
             run = Path(args.resume)
             if not (run / "config.yaml").is_file():
                 p.error(f"--resume {run}: no run there (no config.yaml)")
+            lock = RunLock(run)  # before reading: a run being written is not resumed
             cfg, seed, segment = read_run_config(run)
             segment += 1
             files = resume_files(run)
             if files is None:
-                p.error(f"--resume {run}: neither model.zip nor checkpoints to resume from")
+                p.error(f"--resume {run}: {_NOTHING_TO_RESUME} rm -r {shlex.quote(str(run))}")
+            steps = read_model(files[0]).num_timesteps
             if args.timesteps is not None:
+                if args.timesteps <= steps:
+                    p.error(f"--timesteps: the run is at {steps} steps; give more, got "
+                            f"{args.timesteps}")  # fmt: skip
                 cfg = TrainConfig(**{**cfg.to_dict(), "n_timesteps": args.timesteps})
         else:
             overrides = list(args.overrides)
             if args.timesteps is not None:
                 overrides.append(f"n_timesteps={args.timesteps}")
             cfg = load(args.config or DEFAULT_CONFIG, overrides, env_id=args.env)
-            seed, segment, files = (args.seed or 0), 0, None
+            seed, segment, files, steps = (args.seed or 0), 0, None, 0
             run = Path(args.out) if args.out else run_folder(runs_dir, cfg.env_id, seed)
-            if (run / "config.yaml").exists():
-                raise SystemExit(f"{run} already holds a run: use --resume {run} or another --out")
-            if run.exists() and not run.is_dir():
-                p.error(f"--out {run}: exists and is not a folder")
-    except ConfigError as e:
+            _check_fresh(p, run)
+    except (ConfigError, RunFileError) as e:
         p.error(str(e))
 
     # 2. Environments and model (new, or loaded with its statistics), before any file is written:
     # whatever stable-baselines3 rejects is a usage error too.
     try:
         model, _, eval_env, monitor = build(cfg, seed, segment, files)
+    except RunFileError as e:
+        p.error(str(e))
     except (ValueError, TypeError, AssertionError) as e:
         if args.resume:
             raise
         p.error(f"stable-baselines3 rejects the configuration: {e}")
+    if lock is None:  # a fresh run: its folder, locked, then checked again under the lock
+        try:
+            run.mkdir(parents=True, exist_ok=True)
+            lock = RunLock(run)
+            _check_fresh(p, run)
+        except (OSError, RunFileError) as e:
+            p.error(f"--out {run}: {e}")
 
     # 3. The run folder, then training; Ctrl-C, SIGTERM or a crash keeps what was learned.
-    prepare_run(run, cfg, seed, segment, command, monitor)
+    prepare_run(run, cfg, seed, segment, command, monitor, resumed_at=steps)
     if args.resume:
         print(f"resuming {run} at {model.num_timesteps} of {cfg.n_timesteps} steps")
     print(f"{cfg.env_id}; threads: torch {torch.get_num_threads()}, "
           f"numba {numba.config.NUMBA_NUM_THREADS}")  # fmt: skip
-    seconds = train(model, eval_env, monitor, cfg, run, bool(args.resume), extra_callbacks)
+    seconds = train(model, eval_env, monitor, cfg, run, bool(args.resume), extra_callbacks,
+                    periodic_eval=not args.no_eval)  # fmt: skip
+    lock.release()
     print(f"trained to {model.num_timesteps} steps in {seconds:.0f} s; saved to {run}")
 
     # 4. The comparison on the held-out set.
-    if not args.no_eval:
+    if not (args.no_eval or args.no_comparison):
         evaluate_runs([run], out=run, n_scenarios=args.eval_scenarios,
                       cache=runs_dir / "optimal_cache")  # fmt: skip
     return run
@@ -238,7 +288,9 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
                 run.mkdir(parents=True, exist_ok=True)
                 log = open(run / "train.log", "a")  # noqa: SIM115 (closed when the run ends)
                 cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
-                cmd += ["--out", str(run), "--no-eval", "--config", str(config), "--env", env_id]
+                # the runs are compared pooled, below; each keeps its periodic evaluation
+                skip = "--no-eval" if args.no_eval else "--no-comparison"
+                cmd += ["--out", str(run), skip, "--config", str(config), "--env", env_id]
                 if args.timesteps is not None:
                     cmd += ["--timesteps", str(args.timesteps)]
                 cmd += [*args.overrides, f"torch_threads={threads}"]
@@ -268,7 +320,7 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
         raise Terminated() if stopped[0] == signal.SIGTERM else KeyboardInterrupt()
     if failed:
         raise SystemExit(f"runs failed (seed, exit code): {failed}; see their train.log")
-    if not args.no_eval:
+    if not (args.no_eval or args.no_comparison):
         out = Path(args.out) if args.out else runs_dir / env_id / f"pooled_seeds_{args.seeds}"
         evaluate_runs(runs, out=out, n_scenarios=args.eval_scenarios,
                       cache=runs_dir / "optimal_cache")  # fmt: skip

@@ -60,9 +60,10 @@ def _schedule_value(value: Any) -> float | None:
         return float(value)
     if isinstance(value, str) and (m := _LIN.match(value)):
         try:
-            return float(m.group(1))
+            initial = float(m.group(1))
         except ValueError:
             return None
+        return initial if math.isfinite(initial) else None  # lin_inf, lin_nan: no schedule
     return None
 
 
@@ -128,7 +129,9 @@ SETTINGS: dict[str, Setting] = {
 
 POLICY_KWARGS: dict[str, Setting] = {
     "net_arch": Setting((list, dict), "a list of layer sizes >= 1, or {pi: [...], vf: [...]}"),
-    "log_std_init": Setting((float,), "a finite number", math.isfinite),
+    # beyond e^2 = 7.4 the policy's actions (in [-1, 1]) are noise and its log-probabilities
+    # overflow into NaN within the first update; below e^-10 it never explores
+    "log_std_init": Setting((float,), "in [-10, 2]", lambda v: -10.0 <= v <= 2.0),
     "ortho_init": Setting((bool,)),
     "full_std": Setting((bool,)),
     "use_expln": Setting((bool,)),
@@ -253,6 +256,8 @@ def _check(key: str, value: Any, s: Setting) -> Any:
         allowed = (*allowed, int)
     ok = isinstance(value, allowed) and not (isinstance(value, bool) and bool not in allowed)
     if isinstance(value, str) and float in s.types and _schedule_value(value) is None:
+        if _LIN.match(value) and str in s.types:  # lin_inf, lin_abc: a schedule, but not one
+            raise ConfigError(f"{key}: must be finite, {s.allowed}, got {value!r}")
         ok = False  # the only strings a number key takes are lin_ schedules
     if not ok:
         hint = ""
@@ -425,6 +430,8 @@ def read_yaml(path: str | Path) -> Any:
             return yaml.safe_load(f)
     except OSError as e:
         raise ConfigError(f"{path}: cannot read: {e.strerror}") from e
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a text (YAML) file") from None
     except yaml.YAMLError as e:
         raise ConfigError(f"{path}: not valid YAML: {e}") from e
 

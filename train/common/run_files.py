@@ -35,6 +35,10 @@ class RunFileError(ValueError):
     """A run folder's file is missing, corrupted or does not match the run."""
 
 
+LOCK = ".lock"
+"""The file a writing process holds locked in its run folder (``RunLock``)."""
+
+
 def stats_path(pickle_path: str | Path) -> Path:
     """The ``.npz`` statistics written beside a VecNormalize ``.pkl``."""
     return Path(pickle_path).with_suffix(".npz")
@@ -212,6 +216,78 @@ def restore(model: Any, files: ModelFiles, source: str | Path) -> None:
         ) from None
     model.num_timesteps = files.num_timesteps
     model._n_updates = files.n_updates
+
+
+BEFORE_A_RUN = frozenset({"train.log", LOCK})
+"""What a folder may hold before ``train/ppo.py`` writes a run's ``config.yaml`` into it (its
+first file): the log ``--seeds`` opens for each run before starting it, and the lock."""
+
+
+def foreign_files(run: Path) -> list[str]:
+    """The entries of an existing folder without a run that ``train/ppo.py`` did not write
+    (sorted); a run is started only into a folder without any, so it never writes over files
+    that are not its own (a ``monitor.csv`` without a ``config.yaml`` is someone else's)."""
+    if not run.is_dir():
+        return []
+    return sorted(p.name for p in run.iterdir() if p.name not in BEFORE_A_RUN)
+
+
+class RunLock:
+    """An exclusive lock on a run folder held while a process writes it (``fcntl.flock`` on
+    ``.lock``, released when the process ends, however it ends); a second writer gets a
+    ``RunFileError`` naming the holder. Where ``fcntl`` is missing (Windows) nothing is
+    locked."""
+
+    def __init__(self, run: Path) -> None:
+        self.path = Path(run) / LOCK
+        self._file = open(self.path, "a+")  # noqa: SIM115 - held for the process's lifetime
+        try:
+            import fcntl
+        except ImportError:
+            return
+        try:
+            fcntl.flock(self._file, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            self._file.seek(0)
+            holder = self._file.read().strip() or "another process"
+            self._file.close()
+            raise RunFileError(
+                f"{run} is being written by {holder}: wait for it, or use another --out"
+            ) from None
+        self._file.seek(0)
+        self._file.truncate()
+        self._file.write(f"pid {os.getpid()}\n")
+        self._file.flush()
+
+    def release(self) -> None:
+        self._file.close()
+
+
+def truncate_monitor(path: Path, steps: int) -> int:
+    """Keep the episodes of ``monitor.csv`` whose steps add up to at most ``steps`` (the
+    checkpoint a run resumes from: the episodes logged after it were trained again), atomically;
+    returns the rows dropped."""
+    if not path.is_file():
+        return 0
+    lines = path.read_text().splitlines(keepends=True)
+    head = [ln for ln in lines[:2] if ln.startswith("#") or ln.startswith("r,")]
+    rows = lines[len(head) :]
+    if not head or not head[-1].startswith("r,"):
+        return 0
+    column = head[-1].rstrip("\n").split(",").index("l")
+    kept, total = [], 0
+    for row in rows:
+        try:
+            total += int(float(row.split(",")[column]))
+        except (IndexError, ValueError):
+            break  # a row cut by a kill: everything after it is gone too
+        if total > steps:
+            break
+        kept.append(row)
+    dropped = len(rows) - len(kept)
+    if dropped:
+        atomic_write(path, lambda tmp: tmp.write_text("".join(head + kept)))
+    return dropped
 
 
 def _trust(pickle_path: Path) -> None:

@@ -14,6 +14,8 @@ N_EVAL_ENVS = 8
 """Environments of a run's periodic evaluation."""
 MAX_SEED = 2**32 - 1
 """The largest run seed (numpy's seeds are 32-bit here)."""
+MAX_RUNS = 1000
+"""The most runs one ``--seeds`` may start."""
 
 
 def _seed_of(ss: np.random.SeedSequence) -> int:
@@ -44,6 +46,10 @@ def parse_seeds(spec: str) -> list[int]:
         lo, hi = int(a), int(b) if sep else int(a)
         if hi < lo:
             raise ValueError(f"--seeds: {part!r} is an empty range")
+        if hi > MAX_SEED:
+            raise ValueError(f"--seeds: seeds must be in [0, {MAX_SEED}], got {hi}")
+        if len(seeds) + hi - lo + 1 > MAX_RUNS:  # before building the list
+            raise ValueError(f"--seeds: at most {MAX_RUNS} runs, got {spec!r}")
         seeds += range(lo, hi + 1)
     if len(set(seeds)) != len(seeds):
         raise ValueError(f"--seeds: {spec!r} names a seed twice")

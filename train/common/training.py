@@ -38,6 +38,7 @@ from train.common.run_files import (
     restore,
     save_vecnormalize,
     stats_path,
+    truncate_monitor,
 )
 from train.common.seeds import N_EVAL_ENVS, env_seeds
 
@@ -141,14 +142,23 @@ def resume_files(run: Path) -> tuple[Path, Path] | None:
 
 
 def prepare_run(
-    run: Path, cfg: TrainConfig, seed: int, segment: int, command: str, monitor: VecMonitor
+    run: Path,
+    cfg: TrainConfig,
+    seed: int,
+    segment: int,
+    command: str,
+    monitor: VecMonitor,
+    resumed_at: int = 0,
 ) -> None:
-    """The run folder: ``config.yaml``, ``command.txt`` (appended), ``monitor.csv`` (appended
-    when resuming, ``segment`` > 0)."""
+    """The run folder: ``config.yaml`` (atomically), ``command.txt`` (appended),
+    ``monitor.csv`` (when resuming, ``segment`` > 0, cut to the episodes of the first
+    ``resumed_at`` steps, the model's, and appended to)."""
     run.mkdir(parents=True, exist_ok=True)
-    write_run_config(run / "config.yaml", cfg, seed, segment)
+    atomic_write(run / "config.yaml", lambda tmp: write_run_config(tmp, cfg, seed, segment))
     with open(run / "command.txt", "a") as f:
         f.write(command + "\n")
+    if segment > 0:
+        truncate_monitor(run / "monitor.csv", resumed_at)
     attach_monitor_file(monitor, run / "monitor.csv", cfg.env_id, append=segment > 0)
 
 
@@ -160,15 +170,21 @@ def train(
     run: Path,
     resume: bool = False,
     extra_callbacks: list[BaseCallback] | None = None,
+    periodic_eval: bool = True,
 ) -> float:
     """Learn to ``cfg.n_timesteps`` with checkpoints, the periodic evaluation (the best model
-    kept in ``run/best``) and the task metrics; TensorBoard in ``run/tb``. Ctrl-C, SIGTERM or
-    a crash saves the model and its statistics, then re-raises. Returns the seconds it took."""
+    kept in ``run/best``; none without ``periodic_eval``) and the task metrics; TensorBoard in
+    ``run/tb``. Ctrl-C, SIGTERM or a crash saves the model and its statistics, then re-raises.
+    Returns the seconds it took."""
     model.tensorboard_log = str(run / "tb")
-    (run / "best").mkdir(exist_ok=True)
     callbacks: list[BaseCallback] = [
         Checkpoints(max(cfg.checkpoint_freq // cfg.n_envs, 1), run / "checkpoints"),
-        TaskEvalCallback(
+        TaskMetrics(),
+        *(extra_callbacks or []),
+    ]
+    if periodic_eval:
+        (run / "best").mkdir(exist_ok=True)
+        callbacks.insert(1, TaskEvalCallback(
             eval_env,
             n_eval_episodes=cfg.n_eval_episodes,
             eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
@@ -176,10 +192,7 @@ def train(
             log_path=str(run),
             deterministic=True,
             callback_on_new_best=SaveVecNormalizeOnBest(run / "best" / "vecnormalize.pkl"),
-        ),
-        TaskMetrics(),
-        *(extra_callbacks or []),
-    ]
+        ))  # fmt: skip
     remaining = cfg.n_timesteps - model.num_timesteps
     start = time.perf_counter()
     previous = None
