@@ -14,6 +14,7 @@ statistics', which are of single observations, or the environment's at ``reset``
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -55,7 +56,9 @@ def rebuild(run: str | Path, model_path: Path) -> Any:
     env = sb3_vec_env(cfg.env_id)(1, **cfg.env_arguments())
     if cfg.frame_stack > 1:
         env = VecFrameStack(env, cfg.frame_stack)
-    model = PPO(cfg.policy, env, device="cpu", verbose=0, **cfg.ppo_kwargs())
+    with warnings.catch_warnings():  # the rollout settings are training's, not this env's
+        warnings.simplefilter("ignore", UserWarning)
+        model = PPO(cfg.policy, env, device="cpu", verbose=0, **cfg.ppo_kwargs())
     restore(model, read_model(model_path), model_path)
     return model
 

@@ -29,9 +29,11 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 import numpy as np
 
 import agents
+from agents.ppo import model_files
 from fallenv.envs.elbow import ForwardFallElbowEnv
 from fallenv.envs.elbow.task import OBS_NAMES
 from train.common.config import ConfigError, excitation_run
+from train.common.run_files import RunFileError
 from train.common.scenarios import elbow_envelope_scenarios
 
 STRATEGIES = ("natural", "stiff_arm", "soft")
@@ -128,13 +130,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("runs", nargs="+", help="run folders of train/ppo.py (ForwardFallElbow-v0)")
     p.add_argument("--falls-per-cell", type=int, default=5, help="falls of each envelope cell")
     p.add_argument("--out", default=None, help="output folder (default: RUN/landings)")
+    p.add_argument("--which", choices=("final", "best"), default="final", help="PPO model")
     args = p.parse_args(argv)
     if args.falls_per_cell < 1:
         p.error("--falls-per-cell: must be >= 1")
     runs = [Path(r) for r in args.runs]
     try:
         setups = [(run, *excitation_run(run)) for run in runs]
-    except ConfigError as e:
+        for run in runs:
+            model_files(run, args.which)  # missing or damaged: named before any work
+    except (ConfigError, FileNotFoundError, RunFileError) as e:
         p.error(str(e))
     out = Path(args.out) if args.out else runs[0] / "landings"
     falls = [f for _, fs in elbow_envelope_scenarios(args.falls_per_cell) for f in fs]
@@ -143,7 +148,7 @@ def main(argv: list[str] | None = None) -> None:
     for i, (run, preset, kwargs) in enumerate(setups):
         env = ForwardFallElbowEnv(**kwargs)
         name = "ppo" if len(runs) == 1 else f"ppo[{i}]"
-        policies = {name: agents.make("ppo", run=run, name=name)}
+        policies = {name: agents.make("ppo", run=run, which=args.which, name=name)}
         policies.update({s: agents.make(s) for s in STRATEGIES})
         for agent, policy in policies.items():
             if agent in STRATEGIES and any(lg.agent == agent and lg.preset == preset
