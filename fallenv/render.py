@@ -102,7 +102,12 @@ def check_frame_size(width: int, height: int) -> None:
     """A ValueError unless width and height are whole numbers of pixels in [16, 8192]."""
     for value in (width, height):
         numeric = isinstance(value, (int, np.integer, float)) and not isinstance(value, bool)
-        if not numeric or int(value) != value or not 16 <= value <= 8192:
+        if (
+            not numeric
+            or not math.isfinite(value)
+            or int(value) != value
+            or not 16 <= value <= 8192
+        ):
             raise ValueError(
                 f"width and height must be integers in [16, 8192], got {width!r} x {height!r}"
             )

@@ -11,7 +11,7 @@ from fallenv.core.checks import check_bool, check_range
 from fallenv.core.rk4 import MAX_DT
 from fallenv.core.rows import STATUS_NONFINITE, STATUS_OK, flag
 from fallenv.physics.paper.dynamics import joint_forces
-from fallenv.physics.paper.integrator import advance, evaluate
+from fallenv.physics.paper.integrator import DAMPING_LIMIT, advance, evaluate
 from fallenv.physics.paper.kinematics import hand_position
 from fallenv.physics.paper.parameters import PAPER, BodyParameters
 from fallenv.physics.paper.scenario import Scenario, initial_row, prescribed_drive_spec
@@ -20,6 +20,9 @@ from fallenv.physics.paper.state import Field
 MAX_T = 60.0
 """s, the longest simulated time accepted."""
 
+MAX_SAMPLES = 1_000_000
+"""The most steps (samples) one ``simulate`` takes: t_max / dt beyond it is refused, not run for
+minutes (dt = 1e-7 s over 3 s is 30 million)."""
 DEFAULT_DT = 1e-3
 """s, the fixed RK4 step; the environment's default physics substep too."""
 
@@ -112,7 +115,13 @@ def simulate_scenario(
     ``t_max`` (s, at most ``MAX_T``), the last step shortened so that none lies past it."""
     t_max = check_range("t_max", t_max, 0.0, MAX_T, low_open=True)
     dt = check_range("dt", dt, 0.0, MAX_DT, low_open=True)
+    if t_max / dt > MAX_SAMPLES:
+        raise ValueError(
+            f"dt must be >= t_max / {MAX_SAMPLES:,} = {t_max / MAX_SAMPLES:.3g} s (at most "
+            f"{MAX_SAMPLES:,} samples), got {dt}"
+        )
     m = scenario.model
+    _check_joint_damping(m.body, dt)
     drive = prescribed_drive_spec()
     row = initial_row(scenario, drive)
     n_steps = int(math.ceil(t_max / dt - 1e-9))
@@ -139,6 +148,19 @@ def simulate_scenario(
             samples.extend(_event_samples(row))
         samples.append(_sample(row))
     return _trajectory(scenario, m, np.array(samples), row)
+
+
+def _check_joint_damping(body, dt: float) -> None:
+    """Refuse a step the joints' viscous damping makes unstable: the integrator splits its steps
+    for the ground and the end stops, not for c1 and c2, so dt c / I (I1, I2 the bodies' own
+    inertias, lower bounds of their effective ones) must stay within ``DAMPING_LIMIT``."""
+    for name, c, inertia in (("c1", body.c1, body.I1), ("c2", body.c2, body.I2)):
+        if dt * c / inertia > DAMPING_LIMIT:
+            raise ValueError(
+                f"{name} = {c:g} N m s needs dt <= {DAMPING_LIMIT * inertia / c:.3g} s for a "
+                f"stable step (dt {name} / I <= {DAMPING_LIMIT:g}), got dt = {dt}: lower {name} "
+                "or dt"
+            )
 
 
 _STATE = [Field.T, Field.PHI1, Field.DPHI1, Field.PHI2, Field.DPHI2, Field.CONTACT, Field.X0]

@@ -103,3 +103,21 @@ def test_invalid_simulate_argument_names_itself(kwargs, name):
 def test_model_rejects_unknown_dynamics():
     with pytest.raises(ValueError, match="dynamics must be one of"):
         model(dynamics="Paper")
+
+
+def test_a_joint_damping_the_step_cannot_integrate_is_refused_with_its_bound():
+    """c1 = c2 = 1e6 N m s diverged at t = 3 ms (FloatingPointError); now refused, naming the
+    parameter and the largest stable dt. At that dt the same body integrates."""
+    stiff = BodyParameters(c1=1e6, c2=1e6)
+    with pytest.raises(ValueError, match=r"c1 = 1e\+06 N m s needs dt <= 9.9e-06 s"):
+        simulate(body=stiff, v0=1.0)
+    with pytest.raises(ValueError, match=r"c2 = 1e\+06 N m s needs dt <= 2.32e-07 s"):
+        simulate(body=stiff, v0=1.0, dt=9.9e-6)
+    tr = simulate(body=stiff, v0=1.0, dt=2.3e-7, t_max=0.01)
+    assert all(math.isfinite(x) for x in tr.phi1)
+    assert simulate(body=BodyParameters(c2=100.0)).peak_force_y > 0.0  # a moderate one runs
+
+
+def test_a_step_that_would_take_millions_of_samples_is_refused():
+    with pytest.raises(ValueError, match=r"dt must be >= t_max / 1,000,000"):
+        simulate(dt=1e-7)

@@ -94,6 +94,8 @@ class Range:
         if value is None and self.optional:
             return None
         lo, hi, low_open = self.low, self.high, self.low_open
+        if isinstance(value, np.ndarray) and value.ndim == 0:
+            value = value.item()  # a 0-d array is its number
         if isinstance(value, (tuple, list, np.ndarray)):
             if len(value) != 2:
                 raise ValueError(f"{name} must be a number or a (low, high) pair, got {value!r}")
@@ -432,6 +434,11 @@ def frames_per_second(control_dt: float) -> int | float:
 
 def checked_options(options: dict[str, Any] | None, allowed: Sequence[str]) -> dict[str, Any]:
     """``reset(options=...)`` as a dict, unknown keys refused by name."""
+    if options is not None and not isinstance(options, Mapping):
+        raise ValueError(
+            f"options must be a dict of reset options ({', '.join(allowed)}), got "
+            f"{type(options).__name__} {options!r}"
+        )
     options = dict(options or {})
     unknown = sorted(set(options) - set(allowed))
     if unknown:

@@ -22,6 +22,7 @@ from fallenv.envs.contracts import (
     divergence,
     reset_needed,
     runs_cleanly,
+    seed_list,
 )
 from fallenv.envs.spec import Engine, FallScenario
 
@@ -30,6 +31,9 @@ if TYPE_CHECKING:
 
 _PARALLEL_LAUNCH = threading.Lock()
 
+MAX_ENVS = 1 << 20
+"""The most environments of one batch (about a million: 10**12 asked for 306 TiB of rows)."""
+
 
 class FallBatch:
     """``num_envs`` environments of one configuration: their rows, parameters, observations,
@@ -37,8 +41,10 @@ class FallBatch:
     ``fallenv.envs.contracts``."""
 
     def __init__(self, config: Config, num_envs: int) -> None:
-        if not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if isinstance(num_envs, (bool, np.bool_)) or not isinstance(num_envs, (int, np.integer)):
+            raise ValueError(f"num_envs must be an integer, got {num_envs!r}")
+        if not 1 <= num_envs <= MAX_ENVS:
+            raise ValueError(f"num_envs must be in [1, {MAX_ENVS:,}], got {num_envs!r}")
         self.num_envs = n = int(num_envs)
         self.config = config
         self.engine: Engine = type(config).spec.engine(config)
@@ -61,12 +67,8 @@ class FallBatch:
     def seed(self, seed: int | Sequence[int | None] | None) -> None:
         if seed is None:
             seeds: Sequence[int | None] = [None] * self.num_envs
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
         else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must give {self.num_envs} seeds, got {len(seeds)}")
+            seeds = seed_list(seed, self.num_envs)
         self.rngs = [seeding.np_random(s)[0] for s in seeds]
 
     def rng(self, i: int) -> np.random.Generator:

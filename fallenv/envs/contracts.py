@@ -21,12 +21,26 @@ KERNEL_ERRORS = (ZeroDivisionError, OverflowError, FloatingPointError)
 """What plain Python raises where compiled kernels give inf or NaN (NUMBA_DISABLE_JIT=1)."""
 
 
+def real_numbers(action: object, what: str = "action") -> np.ndarray:
+    """``action`` as a float64 array if it holds real numbers (ints or floats: no strings,
+    booleans, complex numbers or objects), else a ValueError naming ``what``."""
+    try:
+        a = np.asarray(action)
+    except (TypeError, ValueError) as e:  # ragged sequences
+        raise ValueError(f"{what} must be an array of real numbers: {e}") from None
+    if a.dtype.kind not in "iuf":
+        raise ValueError(
+            f"{what} must be real numbers, got {type(action).__name__} ({a.dtype}) {action!r}"
+        )
+    return a.astype(np.float64, copy=False)
+
+
 def action_value(action: object) -> float:
     """The action of a single environment as a float in [-1, 1]: shape (1,) or a scalar."""
-    if type(action) is np.ndarray and action.shape == (1,):
+    if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
         value = float(action[0])  # the common case, without numpy's per-call overhead
     else:
-        a = np.asarray(action, dtype=np.float64)
+        a = real_numbers(action)
         if a.shape not in ((1,), ()):
             raise ValueError(f"action must have shape (1,), got shape {a.shape}")
         value = float(a.reshape(1)[0])
@@ -37,7 +51,7 @@ def action_value(action: object) -> float:
 
 def action_vector(action: object, size: int) -> tuple[float, ...]:
     """The action of a single environment with ``size`` > 1 values, each clipped into [-1, 1]."""
-    a = np.asarray(action, dtype=np.float64)
+    a = real_numbers(action)
     if a.shape != (size,):
         raise ValueError(f"action must have shape ({size},), got shape {a.shape}")
     if np.isnan(a).any():
@@ -48,7 +62,7 @@ def action_vector(action: object, size: int) -> tuple[float, ...]:
 def actions_in_range(actions: object, num_envs: int, size: int = 1) -> np.ndarray:
     """The actions of a batch as float64 in [-1, 1]: shape (num_envs, size), or (num_envs,) for
     size 1 (returned flat then)."""
-    a = np.asarray(actions, dtype=np.float64)
+    a = real_numbers(actions, "actions")
     shapes = ((num_envs, 1), (num_envs,)) if size == 1 else ((num_envs, size),)
     if a.shape not in shapes:
         expected = " or ".join(str(s) for s in shapes)
@@ -58,6 +72,29 @@ def actions_in_range(actions: object, num_envs: int, size: int = 1) -> np.ndarra
         if bad.size:
             raise ValueError(f"action must not be NaN (environments {bad.tolist()})")
     return np.clip(a.reshape(num_envs) if size == 1 else a, -1.0, 1.0)
+
+
+def seed_list(seed: object, num_envs: int) -> list[int | None]:
+    """The seeds of ``num_envs`` environments: ``seed + i`` for an integer, else one per
+    environment (integers or None); strings and booleans are refused (SB3's ``.seed("12")``
+    would seed [1, 2])."""
+
+    def one(s: object) -> int | None:
+        if s is None:
+            return None
+        if isinstance(s, (bool, np.bool_)) or not isinstance(s, (int, np.integer)) or s < 0:
+            raise ValueError(f"seed must be an integer >= 0 or None, got {s!r}")
+        return int(s)
+
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+        first = one(seed)
+        return [first + i for i in range(num_envs)]
+    if isinstance(seed, (str, bytes)) or not hasattr(seed, "__len__"):
+        raise ValueError(f"seed must be an integer, None or {num_envs} seeds, got {seed!r}")
+    seeds = [one(s) for s in seed]
+    if len(seeds) != num_envs:
+        raise ValueError(f"seed must give {num_envs} seeds, got {len(seeds)}")
+    return seeds
 
 
 def reset_needed(what: str) -> ResetNeeded:

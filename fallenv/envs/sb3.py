@@ -21,6 +21,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 from fallenv.core.rows import flag
 from fallenv.envs.arguments import frames_per_second
 from fallenv.envs.batch import FallBatch
+from fallenv.envs.contracts import seed_list
 from fallenv.envs.spec import FallSpec
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, Renderer, check_frame_size
 
@@ -80,12 +81,7 @@ class FallSB3VecEnv(VecEnv):
         if seed is None:
             self._pending_seed = None
             return [None] * self.num_envs
-        if isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + i for i in range(self.num_envs)]
-        else:
-            seeds = [int(s) for s in seed]
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must give {self.num_envs} seeds, got {len(seeds)}")
+        seeds = seed_list(seed, self.num_envs)
         self._pending_seed = seeds
         return seeds
 
@@ -126,9 +122,22 @@ class FallSB3VecEnv(VecEnv):
     def get_attr(self, attr_name: str, indices: int | Sequence[int] | None = None) -> list[Any]:
         return [getattr(self, attr_name) for _ in self._get_indices(indices)]
 
+    def _all(self, what: str, indices: int | Sequence[int] | None) -> list[int]:
+        """The indices, if they are every environment's: the batch's environments share one
+        object, so an attribute or method cannot act on some of them only."""
+        chosen = list(self._get_indices(indices))
+        if sorted(chosen) != list(range(self.num_envs)):
+            raise ValueError(
+                f"{what}: the {self.num_envs} environments of this batched VecEnv share their "
+                f"attributes and methods, so it acts on all of them; pass indices=None, not "
+                f"{indices!r}"
+            )
+        return chosen
+
     def set_attr(
         self, attr_name: str, value: Any, indices: int | Sequence[int] | None = None
     ) -> None:
+        self._all("set_attr", indices)
         setattr(self, attr_name, value)
 
     def env_method(
@@ -138,8 +147,8 @@ class FallSB3VecEnv(VecEnv):
         indices: int | Sequence[int] | None = None,
         **method_kwargs,
     ) -> list:
-        return [getattr(self, method_name)(*method_args, **method_kwargs)
-                for _ in self._get_indices(indices)]  # fmt: skip
+        method = getattr(self, method_name)
+        return [method(*method_args, **method_kwargs) for _ in self._all("env_method", indices)]
 
     def env_is_wrapped(
         self, wrapper_class: type, indices: int | Sequence[int] | None = None

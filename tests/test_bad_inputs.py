@@ -1,0 +1,79 @@
+"""Inputs the hostile audit of issue 20 found raising tracebacks or doing something else than
+asked: each is now an error that names it (or, for a 0-d array, the number it holds)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import fallenv  # noqa: F401 - registers the environments
+from fallenv.envs.sb3 import sb3_vec_env
+
+
+@pytest.fixture
+def env():
+    e = gym.make("ForwardFall-v0")
+    e.reset(seed=0)
+    return e
+
+
+@pytest.mark.parametrize("action", ["0.5", {"a": 1}, np.array([1 + 1j]), [True], object()])
+def test_an_action_that_is_not_real_numbers_is_refused(env, action):
+    with pytest.raises(ValueError, match="action must be real numbers"):
+        env.step(action)
+
+
+def test_actions_of_a_batch_that_are_not_real_numbers_are_refused():
+    venv = gym.make_vec("ForwardFall-v0", num_envs=2)
+    venv.reset(seed=0)
+    with pytest.raises(ValueError, match="actions must be real numbers"):
+        venv.step(np.array([["a"], ["b"]]))
+
+
+def test_reset_options_that_are_not_a_dict_are_refused(env):
+    with pytest.raises(ValueError, match="options must be a dict of reset options"):
+        env.reset(options="v0")
+
+
+@pytest.mark.parametrize(
+    ("num_envs", "match"),
+    [(True, "an integer"), (10**12, r"in \[1, 1,048,576\]"), (0, r"in \[1, 1,048,576\]")],
+)
+def test_num_envs_is_a_bounded_count(num_envs, match):
+    with pytest.raises(ValueError, match=f"num_envs must be {match}"):
+        gym.make_vec("ForwardFall-v0", num_envs=num_envs)
+
+
+@pytest.mark.parametrize("width", [float("nan"), float("inf"), 15, 100.5, True])
+def test_a_frame_size_that_is_not_a_pixel_count_is_refused(width):
+    with pytest.raises(ValueError, match="width and height must be integers"):
+        gym.make("ForwardFall-v0", width=width)
+
+
+@pytest.mark.parametrize("env_id", ["ForwardFall-v0", "ForwardFallElbow-v0"])
+def test_a_zero_d_array_is_the_number_it_holds(env_id):
+    as_array = gym.make(env_id, v0=np.array(0.5)).unwrapped
+    as_float = gym.make(env_id, v0=0.5).unwrapped
+    assert as_array.config.v0 == as_float.config.v0 == (0.5, 0.5)
+
+
+@pytest.mark.parametrize("seed", ["12", True, [0, "1", 2], -1, 1.5])
+def test_sb3_seed_takes_integers_only(seed):
+    venv = sb3_vec_env("ForwardFall-v0")(3)
+    with pytest.raises(ValueError, match="seed must"):
+        venv.seed(seed)
+    assert venv.seed([4, 5, 6]) == [4, 5, 6] and venv.seed(7) == [7, 8, 9]
+
+
+def test_sb3_env_method_and_set_attr_refuse_a_subset_of_environments():
+    """The batch's environments are one object: acting on some is impossible, so refused (they
+    acted on every environment)."""
+    venv = sb3_vec_env("ForwardFall-v0")(3)
+    with pytest.raises(ValueError, match="set_attr: the 3 environments"):
+        venv.set_attr("foo", 1, indices=[1])
+    with pytest.raises(ValueError, match="env_method: the 3 environments"):
+        venv.env_method("get_images", indices=[0])
+    venv.set_attr("foo", 1)
+    assert venv.get_attr("foo") == [1, 1, 1]
+    assert len(venv.env_method("get_images", indices=[0, 1, 2])) == 3
