@@ -23,6 +23,9 @@ another model the search starts from what the other agents played (``warm``), or
 from __future__ import annotations
 
 import hashlib
+import math
+import os
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -70,6 +73,51 @@ class CEMConfig:
     """iterations of the second stage (0: none)."""
     fine_std: float = 0.05
     """standard deviation of its smooth perturbations (31 knots, interpolated) at the start."""
+
+    def __post_init__(self) -> None:
+        """Every setting in its range, before any search (a NaN init_std failed mid-search and
+        elite_fraction=5 was accepted)."""
+        bounds = {
+            "n_knots": (2, None), "population": (2, None), "iterations": (1, None),
+            "fine_population": (2, None), "fine_iterations": (0, None), "seed": (0, 2**32 - 1),
+        }  # fmt: skip
+        for name, (low, high) in bounds.items():
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+                raise ValueError(f"cem {name} must be an integer, got {value!r}")
+            if value < low or (high is not None and value > high):
+                top = "" if high is None else f", <= {high}"
+                raise ValueError(f"cem {name} must be >= {low}{top}, got {value}")
+        positive = {"horizon": None, "elite_fraction": 1.0, "init_std": 2.0, "min_std": 2.0,
+                    "fine_std": 2.0}  # fmt: skip
+        for name, high in positive.items():
+            value = float(getattr(self, name))
+            if not (math.isfinite(value) and value > 0.0 and (high is None or value <= high)):
+                top = "" if high is None else f" and <= {high:g}"
+                raise ValueError(f"cem {name} must be finite, > 0{top}, got {value!r}")
+
+
+def _cached_plans(path: Path, n: int) -> list[Plan] | None:
+    """The plans of a cache file, or None if there is none or it is damaged (truncated by a
+    kill, say: then the search runs again and rewrites it)."""
+    if not path.is_file():
+        return None
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            knots, times, returns = data["knots"], data["knot_times"], data["returns"]
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
+        return None
+    if len(knots) != n or len(returns) != n:
+        return None
+    return [Plan(k, times, float(r)) for k, r in zip(knots, returns, strict=True)]
+
+
+def _write_atomically(path: Path, arrays: dict[str, np.ndarray]) -> None:
+    """``np.savez`` into a temporary file beside ``path``, then renamed onto it."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "wb") as f:
+        np.savez(f, **arrays)
+    os.replace(tmp, path)
 
 
 @dataclass(frozen=True)
@@ -381,22 +429,17 @@ class OptimalPolicy:
             key = repr((config, self.cem, [self._key(s) for s in todo], sources_digest(),
                         warm_digest.hexdigest() if todo_warm else None))  # fmt: skip
             path = Path(cache) / f"optimal-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
-        if path is not None and path.is_file():
-            data = np.load(path)
-            plans = [
-                Plan(k, data["knot_times"], float(r))
-                for k, r in zip(data["knots"], data["returns"], strict=True)
-            ]
-        else:
+        plans = _cached_plans(path, len(todo)) if path is not None else None
+        if plans is None:
             plans = optimise(config, todo, self.cem, todo_warm)
             if path is not None:
                 path.parent.mkdir(parents=True, exist_ok=True)
-                np.savez(
-                    path,
-                    knots=np.stack([p.knots for p in plans]),
-                    knot_times=plans[0].knot_times,
-                    returns=np.array([p.episode_return for p in plans]),
-                )
+                arrays = {
+                    "knots": np.stack([p.knots for p in plans]),
+                    "knot_times": plans[0].knot_times,
+                    "returns": np.array([p.episode_return for p in plans]),
+                }
+                _write_atomically(path, arrays)
         for s, plan in zip(todo, plans, strict=True):
             self._plans[self._key(s)] = plan
 

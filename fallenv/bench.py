@@ -198,6 +198,8 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("repeats", "steps"):
         if getattr(args, name) < 1:
             parser.error(f"--{name} must be >= 1")
+    if args.stress < 0:
+        parser.error(f"--stress must be >= 0 (0: no stress test), got {args.stress}")
     if args.busy < 0 or args.busy > 4 * (os.cpu_count() or 1):
         parser.error("--busy must be between 0 and 4 x the number of cores")
     if args.stress:

@@ -77,3 +77,73 @@ def test_sb3_env_method_and_set_attr_refuse_a_subset_of_environments():
     venv.set_attr("foo", 1)
     assert venv.get_attr("foo") == [1, 1, 1]
     assert len(venv.env_method("get_images", indices=[0, 1, 2])) == 3
+
+
+@pytest.mark.parametrize(
+    ("setting", "match"),
+    [({"init_std": float("nan")}, "init_std must be finite"),
+     ({"elite_fraction": 5.0}, "elite_fraction must be finite, > 0 and <= 1"),
+     ({"population": 1}, "population must be >= 2"), ({"population": True}, "an integer"),
+     ({"fine_iterations": -1}, "fine_iterations must be >= 0")],
+)  # fmt: skip
+def test_a_search_setting_out_of_range_is_refused_before_any_search(setting, match):
+    from agents.optimal import CEMConfig
+
+    with pytest.raises(ValueError, match=match):
+        CEMConfig(**setting)
+
+
+def test_a_damaged_cached_plan_is_searched_again(tmp_path):
+    """A truncated plan in the cache (a kill while it was written) gave BadZipFile; now the
+    search runs again and rewrites the file."""
+    import agents
+    from agents.optimal import CEMConfig
+
+    cem = CEMConfig(population=8, iterations=1, n_knots=4, fine_iterations=0)
+    env = gym.make("ForwardFall-v0").unwrapped
+
+    def plan_once():
+        agent = agents.make("optimal", cem=cem)
+        env.reset(seed=3)
+        agent.prepare(env.config, [env.scenario], cache=tmp_path)
+        agent.reset(env)
+        return agent._plan
+
+    first = plan_once()
+    (cached,) = tmp_path.glob("optimal-*.npz")
+    cached.write_bytes(cached.read_bytes()[:40])
+    again = plan_once()
+    assert again.episode_return == first.episode_return
+    np.testing.assert_array_equal(again.knots, first.knots)
+    assert np.load(cached)["returns"].shape == (1,)
+
+
+def test_bench_refuses_a_negative_stress():
+    from fallenv import bench
+
+    with pytest.raises(SystemExit):
+        bench.main(["--stress", "-5"])
+
+
+@pytest.mark.parametrize(
+    ("run", "match"),
+    [("{}", "run.seed must be an integer"), ("{seed: abc}", "run.seed must be an integer"),
+     ("{seed: 0, segment: -1}", "run.segment must be an integer >= 0"), ("[1]", "a mapping")],
+)  # fmt: skip
+def test_a_run_config_with_a_bad_run_section_is_named(tmp_path, run, match):
+    from train.common import config as tc
+
+    text = (tc.DEFAULT_CONFIG).read_text() + f"run: {run}\n"
+    (tmp_path / "config.yaml").write_text(text)
+    with pytest.raises(tc.ConfigError, match=match):
+        tc.read_run_config(tmp_path)
+
+
+def test_a_checkpoint_not_named_by_its_steps_is_not_one(tmp_path):
+    from train.common.training import latest_checkpoint
+
+    (tmp_path / "checkpoints").mkdir()
+    for name in ("ppo_final_steps.zip", "ppo_2048_steps.zip", "ppo_1024_steps.zip"):
+        (tmp_path / "checkpoints" / name).write_bytes(b"")
+    zip_path, stats = latest_checkpoint(tmp_path)
+    assert zip_path.name == "ppo_2048_steps.zip" and stats.name == "ppo_vecnormalize_2048_steps.pkl"

@@ -479,6 +479,14 @@ def read_run_config(run: str | Path) -> tuple[TrainConfig, int, int]:
         meta = {"seed": data.pop("seed", 0), "segment": 0}
         env_id, flat = data.get("env_id", ENV_ID), upgrade_legacy(data)
     config = validate(flat, source=str(path), env_id=env_id)
+    if not isinstance(meta, dict):
+        raise ConfigError(f"{path}: run: expected a mapping {{seed, segment}}, got {meta!r}")
+    counts = {"seed": (meta.get("seed"), 2**32 - 1), "segment": (meta.get("segment", 0), None)}
+    for key, (value, high) in counts.items():
+        ok = isinstance(value, int) and not isinstance(value, bool) and value >= 0
+        if not ok or (high is not None and value > high):
+            top = f", <= {high}" if high is not None else ""
+            raise ConfigError(f"{path}: run.{key} must be an integer >= 0{top}, got {value!r}")
     return config, int(meta["seed"]), int(meta.get("segment", 0))
 
 

@@ -10,6 +10,7 @@ normalisation statistics on Ctrl-C, SIGTERM or a crash before re-raising.
 from __future__ import annotations
 
 import json
+import re
 import signal
 import sys
 import threading
@@ -125,13 +126,16 @@ def save(model: PPO, run: Path) -> None:
 
 def latest_checkpoint(run: Path) -> tuple[Path, Path] | None:
     """(model zip, VecNormalize pickle) of a run's last checkpoint, or None."""
-    zips = sorted(
-        (run / "checkpoints").glob("ppo_*_steps.zip"), key=lambda p: int(p.stem.split("_")[1])
-    )
-    if not zips:
+    # only SB3's names, ppo_<steps>_steps.zip (a ppo_final_steps.zip is not a checkpoint)
+    numbered = [
+        (int(m.group(1)), p)
+        for p in (run / "checkpoints").glob("ppo_*_steps.zip")
+        if (m := re.fullmatch(r"ppo_(\d+)_steps", p.stem))
+    ]
+    if not numbered:
         return None
-    steps = zips[-1].stem.split("_")[1]
-    return zips[-1], run / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
+    steps, latest = max(numbered)
+    return latest, run / "checkpoints" / f"ppo_vecnormalize_{steps}_steps.pkl"
 
 
 def resume_files(run: Path) -> tuple[Path, Path] | None:
