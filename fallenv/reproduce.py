@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from fallenv.core.checks import check_extras, check_output_folder
 from fallenv.physics.paper.kinematics import hand_velocity, shoulder_position
 from fallenv.physics.paper.parameters import DYNAMICS, PAPER
 from fallenv.simulate import Trajectory, simulate
@@ -422,6 +423,10 @@ _DRAW = {
 # Command line
 
 
+EXTRAS = {"matplotlib": "matplotlib", "yaml": "PyYAML"}
+"""What the command imports beyond fallenv's own dependencies (import name: pip name)."""
+
+
 def main(argv: Sequence[str | os.PathLike[str]] | None = None) -> int:
     """``fallenv-reproduce``: load the configuration, run it, write the CSV, draw the figures."""
     parser = argparse.ArgumentParser(
@@ -443,6 +448,11 @@ def main(argv: Sequence[str | os.PathLike[str]] | None = None) -> int:
         help="equations to integrate (default: the configuration's, 'paper')",
     )
     args = parser.parse_args(None if argv is None else [os.fspath(a) for a in argv])
+    try:  # before any work: the extra it draws with, and a folder it can write
+        check_extras(EXTRAS, "figures")
+        check_output_folder(args.out)
+    except (ImportError, ValueError) as exc:
+        parser.error(str(exc))
 
     def progress(line: str) -> None:
         print(f"[reproduce] {line}", file=sys.stderr, flush=True)

@@ -35,6 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fallenv.core.checks import check_extras, check_output_folder
 from fallenv.physics.elbow.contact import HAND_ON_FLOOR, HAND_ON_PADDING, ContactParameters
 from fallenv.physics.elbow.dynamics import mechanical_energy
 from fallenv.physics.elbow.initial import release_from_lean
@@ -632,6 +633,10 @@ def draw_summary(table: Sequence[Row], path: Path) -> None:
     figure.savefig(path)
 
 
+EXTRAS = {"matplotlib": "matplotlib"}
+"""What the command imports beyond fallenv's own dependencies (import name: pip name)."""
+
+
 def main(argv: Sequence[str | os.PathLike[str]] | None = None) -> int:
     """Run every protocol, write the table (markdown and CSV) and draw the figures."""
     parser = argparse.ArgumentParser(
@@ -642,6 +647,11 @@ def main(argv: Sequence[str | os.PathLike[str]] | None = None) -> int:
         "--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default: {DEFAULT_OUT})"
     )
     args = parser.parse_args(None if argv is None else [os.fspath(a) for a in argv])
+    try:  # before any work: the extra it draws with, and a folder it can write
+        check_extras(EXTRAS, "figures")
+        check_output_folder(args.out)
+    except (ImportError, ValueError) as exc:
+        parser.error(str(exc))
     start = time.perf_counter()
     results = run_all()
     table = rows(results)

@@ -147,3 +147,28 @@ def test_a_checkpoint_not_named_by_its_steps_is_not_one(tmp_path):
         (tmp_path / "checkpoints" / name).write_bytes(b"")
     zip_path, stats = latest_checkpoint(tmp_path)
     assert zip_path.name == "ppo_2048_steps.zip" and stats.name == "ppo_vecnormalize_2048_steps.pkl"
+
+
+@pytest.mark.parametrize("module", ["fallenv.reproduce", "fallenv.validate"])
+def test_the_figure_commands_check_their_output_and_extra_before_any_work(
+    module, tmp_path, monkeypatch, capsys
+):
+    import importlib
+    import importlib.util
+
+    main = importlib.import_module(module).main
+    a_file = tmp_path / "file"
+    a_file.write_text("")
+    with pytest.raises(SystemExit) as exit_:
+        main(["--out", str(a_file)])
+    assert exit_.value.code == 2 and "exists and is not a folder" in capsys.readouterr().err
+    real = importlib.util.find_spec
+
+    def without_matplotlib(name, *args):
+        return None if name == "matplotlib" else real(name, *args)
+
+    monkeypatch.setattr(importlib.util, "find_spec", without_matplotlib)
+    with pytest.raises(SystemExit):
+        main(["--out", str(tmp_path / "out")])
+    assert "pip install 'fallenv[figures]'" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()

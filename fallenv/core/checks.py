@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+from pathlib import Path
 
 import numpy as np
 
@@ -60,3 +62,26 @@ def check_bool(name: str, value: bool) -> bool:
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{name} must be True or False, got {value!r}")
     return bool(value)
+
+
+def check_output_folder(path: Path, option: str = "--out") -> None:
+    """A ValueError naming ``option`` unless ``path`` is a folder that can be written or
+    created: checked before any work, so that hours of work are not lost to a typo."""
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ValueError(f"{option} {path}: exists and is not a folder")
+    parent = path if path.exists() else next((p for p in path.parents if p.exists()), Path("."))
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise ValueError(f"{option} {path}: {parent} cannot be written")
+
+
+def check_extras(modules: dict[str, str], extra: str) -> None:
+    """An ImportError saying which extra to install if one of ``modules`` (import name: pip
+    name) is missing: the wheel's commands work, or say what they need."""
+    import importlib.util
+
+    missing = [pip for name, pip in modules.items() if importlib.util.find_spec(name) is None]
+    if missing:
+        raise ImportError(
+            f"this command needs {', '.join(missing)}: pip install 'fallenv[{extra}]'"
+        )
