@@ -130,3 +130,27 @@ def test_journal_storage_url(tmp_path):
     study = optuna.create_study(storage=storage, study_name="j", direction="maximize")
     study.optimize(lambda t: t.suggest_float("x", 0, 1), n_trials=2)
     assert len(optuna.load_study(study_name="j", storage=storage).trials) == 2
+
+
+@pytest.mark.parametrize(
+    "storage", ["notaurl", "foo://bar", "postgresql+nodriver://u@h/db", "journal:/proc/1/x/t.log"]
+)
+def test_a_storage_that_cannot_be_opened_is_a_usage_error_at_once(storage, capsys):
+    import time
+
+    start = time.perf_counter()
+    with pytest.raises(SystemExit) as exit_:
+        tune.main(["--n-trials", "1", "--storage", storage])
+    assert exit_.value.code == 2 and "--storage" in capsys.readouterr().err
+    assert time.perf_counter() - start < 5.0  # no retries for a URL that cannot work
+
+
+def test_unknown_pruner_or_sampler_arguments_are_named(tmp_path, capsys):
+    space = yaml.safe_load((ROOT / "configs" / "tune.yaml").read_text())
+    space["base_config"] = str(ROOT / "configs" / "ppo.yaml")
+    space["pruner"] = {"n_startup_trails": 3}
+    path = tmp_path / "space.yaml"
+    path.write_text(yaml.safe_dump(space))
+    with pytest.raises(SystemExit) as exit_:
+        tune.main(["--n-trials", "1", "--space", str(path), "--storage", "sqlite:///:memory:"])
+    assert exit_.value.code == 2 and "pruner" in capsys.readouterr().err

@@ -177,24 +177,45 @@ def storage_from_url(url: str):
         from optuna.storages.journal import JournalFileBackend
 
         path = Path(url[len("journal:") :])
-        path.parent.mkdir(parents=True, exist_ok=True)
-        return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            return optuna.storages.JournalStorage(JournalFileBackend(str(path)))
+        except OSError as e:
+            raise StorageError(f"--storage {url!r}: cannot be written: {e}") from None
     import sqlalchemy.exc
+    from sqlalchemy.engine import make_url
 
+    try:  # a URL that does not parse, or names a database without its driver: at once
+        parsed = make_url(url)
+        parsed.get_dialect()
+    except (sqlalchemy.exc.ArgumentError, sqlalchemy.exc.NoSuchModuleError, ValueError) as e:
+        raise StorageError(
+            f"--storage {url!r}: not an Optuna storage URL (sqlite:///PATH, postgresql://..., "
+            f"mysql://... or journal:PATH): {e}"
+        ) from None
     engine_kwargs = None
-    if url.startswith("sqlite:///"):
-        Path(url[len("sqlite:///") :]).parent.mkdir(parents=True, exist_ok=True)
+    if parsed.drivername.startswith("sqlite") and parsed.database:
+        try:
+            Path(parsed.database).parent.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise StorageError(f"--storage {url!r}: cannot create its folder: {e}") from None
         engine_kwargs = {"connect_args": {"timeout": SQLITE_TIMEOUT_S}}
     for attempt in range(STORAGE_ATTEMPTS):
         try:
             return optuna.storages.RDBStorage(url, engine_kwargs=engine_kwargs)
-        except sqlalchemy.exc.SQLAlchemyError:
+        except (sqlalchemy.exc.IntegrityError, sqlalchemy.exc.OperationalError) as e:
             # Workers starting together on a new database race to create its tables (the
             # loser fails on the unique alembic_version row); once one has, a retry loads them.
             if attempt == STORAGE_ATTEMPTS - 1:
-                raise
+                raise StorageError(f"--storage {url!r}: cannot be opened: {e}") from None
             time.sleep(0.5 * (attempt + 1))
+        except (sqlalchemy.exc.SQLAlchemyError, ValueError) as e:
+            raise StorageError(f"--storage {url!r}: cannot be opened: {e}") from None
     raise AssertionError("unreachable")
+
+
+class StorageError(ValueError):
+    """An Optuna storage that cannot be opened (the message names --storage)."""
 
 
 def make_objective(space: Space, seed: int, worker: str):
@@ -207,7 +228,8 @@ def make_objective(space: Space, seed: int, worker: str):
         except ConfigError as e:  # a combination of valid values that is not (batch > rollout)
             trial.set_user_attr("invalid", str(e))
             raise
-        model, _, eval_env, _ = build(cfg, seed + trial.number)
+        # seeds wrap at numpy's 2^32 (--seed 4294967295 failed on trial 2)
+        model, _, eval_env, _ = build(cfg, (seed + trial.number) % 2**32)
         callback = TrialEvalCallback(
             trial,
             eval_env,
@@ -278,21 +300,32 @@ def main(argv: list[str] | None = None):
     args = p.parse_intermixed_args(argv)
     if args.n_trials < 1:
         p.error(f"--n-trials: must be >= 1, got {args.n_trials}")
-    if args.seed < 0:
-        p.error(f"--seed: must be >= 0, got {args.seed}")
+    if not 0 <= args.seed <= 2**32 - 1:
+        p.error(f"--seed: must be in [0, {2**32 - 1}], got {args.seed}")
     try:
         space = Space(args.space, args.overrides, args.env)
     except (ConfigError, SpaceError) as e:
         p.error(str(e))
 
-    storage = storage_from_url(args.storage)
+    try:
+        pruner = optuna.pruners.MedianPruner(**space.pruner)
+    except (TypeError, ValueError) as e:
+        p.error(f"{args.space}: pruner: {e}")
+    try:
+        sampler = optuna.samplers.TPESampler(**space.sampler)
+    except (TypeError, ValueError) as e:
+        p.error(f"{args.space}: sampler: {e}")
+    try:
+        storage = storage_from_url(args.storage)
+    except StorageError as e:
+        p.error(str(e))
     study = optuna.create_study(
         storage=storage,
         study_name=args.study,
         direction="maximize",
         load_if_exists=True,
-        pruner=optuna.pruners.MedianPruner(**space.pruner),
-        sampler=optuna.samplers.TPESampler(**space.sampler),
+        pruner=pruner,
+        sampler=sampler,
     )
     worker = f"{socket.gethostname()}:{os.getpid()}"
     study.optimize(
