@@ -25,6 +25,7 @@ import numpy as np
 from fallenv.core.checks import check_extras, check_output_folder
 from fallenv.physics.paper.kinematics import hand_velocity, shoulder_position
 from fallenv.physics.paper.parameters import DYNAMICS, PAPER
+from fallenv.physics.paper.scenario import check_scenario_value
 from fallenv.simulate import Trajectory, simulate
 
 DEFAULT_CONFIG = Path(__file__).resolve().parent / "data" / "paper_figures.yaml"
@@ -75,8 +76,13 @@ def load_config(path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
             f"figure configuration not found: {path} "
             "(run from a checkout of the repository or pass --config PATH)"
         )
-    with path.open(encoding="utf-8") as f:
-        config = yaml.safe_load(f)
+    try:
+        with path.open(encoding="utf-8") as f:
+            config = yaml.safe_load(f)
+    except yaml.YAMLError as e:
+        raise ValueError(f"{path}: not valid YAML: {e}") from None
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a text (YAML) file") from None
     _check_config(config, str(path))
     return config
 
@@ -89,6 +95,8 @@ def _check_config(config: Any, where: str) -> None:
         raise ValueError(f"{where}: dynamics must be one of {DYNAMICS}")
     for name, fig in config["figures"].items():
         here = f"{where}: figures.{name}"
+        if not isinstance(fig, dict):
+            raise ValueError(f"{here}: expected a mapping (title, layout, t_max, panels)")
         if fig.get("layout") not in LAYOUTS:
             raise ValueError(f"{here}: layout must be one of {LAYOUTS}, not {fig.get('layout')!r}")
         t_max = _number(fig.get("t_max"), f"{here}.t_max")
@@ -100,6 +108,8 @@ def _check_config(config: Any, where: str) -> None:
         if fig["layout"] == "history_grid" and len(panels) != 4:
             raise ValueError(f"{here}: a history_grid has 4 panels, not {len(panels)}")
         for i, panel in enumerate(panels):
+            if not isinstance(panel, dict):
+                raise ValueError(f"{here}.panels[{i}]: expected a mapping (label, fixed, curves)")
             _check_params(panel.get("fixed", {}), f"{here}.panels[{i}].fixed")
             curves = panel.get("curves")
             if not isinstance(curves, list) or not curves:
@@ -114,7 +124,10 @@ def _check_params(params: Any, where: str) -> None:
     for key, value in params.items():
         if key not in SCENARIO_KEYS:
             raise ValueError(f"{where}: unknown parameter {key!r} (known: {SCENARIO_KEYS})")
-        _number(value, f"{where}.{key}")
+        try:  # the accepted range, before any curve is simulated
+            check_scenario_value(key, _number(value, f"{where}.{key}"))
+        except ValueError as e:
+            raise ValueError(f"{where}.{key}: {e}") from None
 
 
 def _number(value: Any, where: str) -> float:

@@ -172,3 +172,21 @@ def test_the_figure_commands_check_their_output_and_extra_before_any_work(
         main(["--out", str(tmp_path / "out")])
     assert "pip install 'fallenv[figures]'" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [("figures: [unclosed\n", "not valid YAML"),
+     ("figures:\n  fig4: 5\n", r"figures.fig4: expected a mapping"),
+     ("figures:\n  fig4:\n    layout: histories_and_peaks\n    t_max: 0.5\n    panels: [5]\n",
+      r"panels\[0\]: expected a mapping"),
+     ("figures:\n  fig4:\n    layout: histories_and_peaks\n    t_max: 0.5\n    panels:\n"
+      "      - label: a\n        curves: [{v0: 99.0}]\n", r"curves\[0\].v0: v0 must be finite")],
+)  # fmt: skip
+def test_a_bad_figure_configuration_is_named_before_any_simulation(tmp_path, text, match):
+    from fallenv.reproduce import load_config
+
+    path = tmp_path / "figures.yaml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=match):
+        load_config(path)

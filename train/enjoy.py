@@ -22,6 +22,7 @@ window opens or a file is written.
 from __future__ import annotations
 
 import argparse
+import os
 import shutil
 import uuid
 from pathlib import Path
@@ -100,6 +101,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
             p.error(f"--video: expected a FILE.mp4, got {video}")
         if not video.parent.is_dir():
             p.error(f"--video: folder {video.parent} does not exist")
+        if not os.access(video.parent, os.W_OK | os.X_OK) or video.is_dir():
+            p.error(f"--video: {video} cannot be written")
         try:
             import moviepy  # noqa: F401
         except ImportError:
