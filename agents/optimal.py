@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import hashlib
 import math
-import os
 import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -40,6 +39,7 @@ from fallenv.envs.arguments import Config
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.spec import FallScenario
+from train.common.run_files import atomic_write
 
 
 @dataclass(frozen=True)
@@ -110,14 +110,6 @@ def _cached_plans(path: Path, n: int) -> list[Plan] | None:
     if len(knots) != n or len(returns) != n:
         return None
     return [Plan(k, times, float(r)) for k, r in zip(knots, returns, strict=True)]
-
-
-def _write_atomically(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """``np.savez`` into a temporary file beside ``path``, then renamed onto it."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        np.savez(f, **arrays)
-    os.replace(tmp, path)
 
 
 @dataclass(frozen=True)
@@ -439,7 +431,7 @@ class OptimalPolicy:
                     "knot_times": plans[0].knot_times,
                     "returns": np.array([p.episode_return for p in plans]),
                 }
-                _write_atomically(path, arrays)
+                atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
         for s, plan in zip(todo, plans, strict=True):
             self._plans[self._key(s)] = plan
 

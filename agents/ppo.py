@@ -21,28 +21,45 @@ from typing import Any
 import numpy as np
 
 from fallenv.envs.single import FallEnv
-from train.common.run_files import RunFileError, load_statistics, read_model, restore, stats_path
+from train.common.run_files import (
+    ModelFiles,
+    RunFileError,
+    Statistics,
+    load_statistics,
+    read_model,
+    restore,
+    stats_path,
+)
+
+
+def _paths(run: Path, which: str) -> tuple[Path, Path]:
+    """(model zip, statistics ``.npz``) of a run: ``which`` is "final" or "best"."""
+    folder = run / "best" if which == "best" else run
+    model = folder / ("best_model.zip" if which == "best" else "model.zip")
+    if not model.is_file():
+        raise FileNotFoundError(f"{model} not found: is {run} a finished run of train/ppo.py?")
+    return model, stats_path(folder / "vecnormalize.pkl")
+
+
+def _read(run: Path, which: str) -> tuple[Path, ModelFiles, Statistics]:
+    """(model zip, its weights, the statistics) of a run, read once and nothing unpickled: a
+    corrupted, empty or truncated file is a ``RunFileError`` naming it, with what to do about an
+    older run's missing .npz."""
+    model, stats = _paths(run, which)
+    return model, read_model(model), load_statistics(stats)
 
 
 def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:
-    """(model zip, statistics ``.npz``) of a run, both checked readable: ``which`` is "final"
-    or "best"; ``RunFileError`` naming the file otherwise."""
-    run = Path(run)
-    folder = run / "best" if which == "best" else run
-    model = folder / ("best_model.zip" if which == "best" else "model.zip")
-    stats = stats_path(folder / "vecnormalize.pkl")
-    if not model.is_file():
-        raise FileNotFoundError(f"{model} not found: is {run} a finished run of train/ppo.py?")
-    # both read (nothing unpickled): a corrupted, empty or truncated file is named here, before
-    # any work, with what to do about an older run's missing .npz
-    read_model(model)
-    load_statistics(stats)
-    return model, stats
+    """(model zip, statistics ``.npz``) of a run, both checked readable (before any work):
+    ``which`` is "final" or "best"; ``RunFileError`` naming the file otherwise."""
+    _read(Path(run), which)
+    return _paths(Path(run), which)
 
 
-def rebuild(run: str | Path, model_path: Path) -> Any:
-    """The PPO model of ``run`` built from its checked ``config.yaml`` with the weights of
-    ``model_path`` (nothing unpickled); ``RunFileError`` naming the run if they do not fit."""
+def rebuild(run: str | Path, files: ModelFiles, source: Path) -> Any:
+    """The PPO model of ``run`` built from its checked ``config.yaml`` with the weights
+    ``files`` read from ``source`` (nothing unpickled); ``RunFileError`` naming the run if they
+    do not fit."""
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecFrameStack
 
@@ -59,7 +76,7 @@ def rebuild(run: str | Path, model_path: Path) -> Any:
     with warnings.catch_warnings():  # the rollout settings are training's, not this env's
         warnings.simplefilter("ignore", UserWarning)
         model = PPO(cfg.policy, env, device="cpu", verbose=0, **cfg.ppo_kwargs())
-    restore(model, read_model(model_path), model_path)
+    restore(model, files, source)
     return model
 
 
@@ -70,11 +87,10 @@ class PPOPolicy:
     envs = None
 
     def __init__(self, run: str | Path, which: str = "final", name: str = "ppo") -> None:
-        model_path, stats = model_files(run, which)
         self.run = Path(run)
         self.name = name
-        self.model = rebuild(run, model_path)
-        s = load_statistics(stats)
+        model_path, files, s = _read(self.run, which)
+        self.model = rebuild(run, files, model_path)
         self._mean, self._var = (s.obs_mean, s.obs_var) if s.norm_obs else (None, None)
         self._clip = s.clip_obs
         self._eps = s.epsilon
