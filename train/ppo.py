@@ -221,9 +221,11 @@ def main(
         print(f"resuming {run} at {model.num_timesteps} of {cfg.n_timesteps} steps")
     print(f"{cfg.env_id}; threads: torch {torch.get_num_threads()}, "
           f"numba {numba.config.NUMBA_NUM_THREADS}")  # fmt: skip
-    seconds = train(model, eval_env, monitor, cfg, run, bool(args.resume), extra_callbacks,
-                    periodic_eval=not args.no_eval)  # fmt: skip
-    lock.release()
+    try:
+        seconds = train(model, eval_env, monitor, cfg, run, bool(args.resume), extra_callbacks,
+                        periodic_eval=not args.no_eval)  # fmt: skip
+    finally:  # also when interrupted: a --resume in this process must not find it held
+        lock.release()
     print(f"trained to {model.num_timesteps} steps in {seconds:.0f} s; saved to {run}")
 
     # 4. The comparison on the held-out set.
