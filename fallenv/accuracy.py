@@ -113,23 +113,30 @@ def episode(make: Callable[..., Any], kwargs: dict[str, Any], dt: float, seed: i
     rng = np.random.default_rng(seed)
     shape = env.action_space.shape
     peaks = []
+    impact_step = None
     while True:
         a = rng.uniform(-1.0, 1.0, shape).astype(np.float32)
         _, _, terminated, truncated, info = env.step(a)
         peaks.append(info["peak_force_y"])
+        if impact_step is None and info.get("trunk_impact"):
+            impact_step = len(peaks) - 1
         if terminated or truncated:
             return {
                 **info,
                 "body_weight": float(env.engine.body_weight),
                 "peaks": peaks,
+                "impact_step": impact_step,
                 "control_dt": env.config.control_dt,
             }
 
 
 def _before_impact(runs: list[dict], steps: int) -> list[dict]:
-    """The runs' peaks ``steps`` control steps before the first run's end (a trunk impact):
-    what the model means (``IMPACT_WINDOW``)."""
-    k = min(len(r["peaks"]) for r in runs) - 1 - steps
+    """The runs' peaks ``steps`` control steps before the first trunk impact among them: what
+    the model means (``IMPACT_WINDOW``). An action-mode episode ends at its trunk impact; in
+    baseline mode the paper's model goes on, the body passing through the floor, so the
+    impact's step is the one where ``info["trunk_impact"]`` is first set."""
+    first = min(r["impact_step"] for r in runs if r["impact_step"] is not None)
+    k = min(first, *(len(r["peaks"]) - 1 for r in runs)) - steps
     if k < 0:
         return [{**r, "peak_force_y": 0.0} for r in runs]
     return [{**r, "peak_force_y": r["peaks"][k]} for r in runs]

@@ -16,6 +16,24 @@ def test_action_mode_whole_episodes_have_no_coarse_step_error():
     assert len(r["unresolved"]) <= 3  # finer steps that disagree are listed, not hidden
 
 
+@pytest.mark.slow
+def test_baseline_mode_whole_episodes_have_no_coarse_step_error():
+    r = accuracy.explore("ForwardFall-v0", 200, seed=2, mode="baseline", progress=False)
+    assert r["coarse"] == [], r["coarse"]
+    assert len(r["unresolved"]) <= 2
+
+
+def test_baseline_episodes_are_compared_before_their_trunk_impact():
+    # The paper's model goes on after a trunk impact (the body passes through the floor, at
+    # hundreds of body weights): what is compared is the peak 10 ms before the first impact.
+    runs = [{"peaks": [0.0, 5.0, 7.0, 9.0, 1e6, 2e6], "impact_step": 4},
+            {"peaks": [0.0, 5.0, 7.5, 9.0, 1e6, 3e6], "impact_step": 5}]  # fmt: skip
+    before = accuracy._before_impact(runs, steps=1)
+    assert [r["peak_force_y"] for r in before] == [9.0, 9.0]
+    before = accuracy._before_impact(runs, steps=2)
+    assert [r["peak_force_y"] for r in before] == [7.0, 7.5]
+
+
 def test_a_difference_over_the_tolerance_is_an_error():
     t = accuracy._targets()["ForwardFall-v0"]
     a = {"peak_force_y": 1000.0, "touchdown_time": 0.2}

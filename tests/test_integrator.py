@@ -84,6 +84,32 @@ def test_peak_is_taken_at_the_touchdown_instant_not_the_next_sample():
     assert tr.peak_force_y == pytest.approx(ref.peak_force_y, rel=1e-4)
 
 
+def test_a_peak_inside_contact_is_located_where_the_force_turns():
+    # Fig. 6's fall at v0 = 2 m/s peaks 17 ms after touchdown, between samples; the parabola
+    # through three samples put that peak 6 us late.
+    scenario = Scenario(v0=2.0, lam=2.0)
+    ref = reference(scenario, t_max=0.3, rtol=1e-12, atol=1e-13)
+    assert ref.peak_time > ref.touchdown_time + 0.01
+    tr = simulate_scenario(scenario, t_max=0.3)
+    assert abs(tr.peak_time - ref.peak_time) < 1e-8
+    assert tr.peak_force_y == pytest.approx(ref.peak_force_y, rel=1e-8)
+
+
+def test_a_spike_inside_one_long_step_is_not_missed():
+    # A prescribed arm driving the hand into a stiff, damped ground: F_y rises to 170 body
+    # weights and turns within 2 ms of touchdown, inside one 5-ms step (the parabola needs three
+    # samples, so the running peak at the step's end was F_y there, 1.4e-3 low).
+    scenario = Scenario.from_arguments(
+        arm_angle_deg=84.19, v0=4.652, lam=8.742, ground_stiffness=116559.0,
+        ground_damping=2920.5, dynamics="consistent", adhesive=False,
+    )  # fmt: skip
+    ref = reference(scenario, t_max=0.04, rtol=1e-12, atol=1e-13)
+    assert 0.035 < ref.touchdown_time < ref.peak_time < 0.04
+    tr = simulate_scenario(scenario, t_max=0.04, dt=5e-3)
+    assert tr.peak_force_y == pytest.approx(ref.peak_force_y, rel=1e-6)
+    assert tr.peak_force_y > tr.force_y[-1] * 1.001
+
+
 def test_nonfinite_state_stops_with_status():
     scenario = Scenario()
     drive = torque_drive_spec()

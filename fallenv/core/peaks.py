@@ -41,6 +41,14 @@ def note_peak(row: np.ndarray, t: float, fy: float, fields: tuple) -> None:
 
 
 @kernel
+def shift_contact_samples(row: np.ndarray, t: float, fy: float, fields: tuple) -> None:
+    """Keep (t, fy) as the newest of the two samples of the contact phase, and in the peak."""
+    row[fields[2]], row[fields[3]] = row[fields[4]], row[fields[5]]
+    row[fields[4]], row[fields[5]] = t, fy
+    note_peak(row, t, fy, fields)
+
+
+@kernel
 def note_contact_sample(row: np.ndarray, t: float, fy: float, fields: tuple) -> None:
     """Track the samples of F_y of the current contact phase (the last two in the row), refining
     an interior maximum by ``parabola_vertex``."""
@@ -48,9 +56,7 @@ def note_contact_sample(row: np.ndarray, t: float, fy: float, fields: tuple) -> 
     found, tv, fv = parabola_vertex(ta, fa, tb, fb, t, fy)
     if found:
         note_peak(row, tv, fv, fields)
-    row[fields[2]], row[fields[3]] = tb, fb
-    row[fields[4]], row[fields[5]] = t, fy
-    note_peak(row, t, fy, fields)
+    shift_contact_samples(row, t, fy, fields)
 
 
 @kernel

@@ -5,9 +5,10 @@ This is the integrator both ``fallenv.simulate`` and the environment step with. 
 so the right-hand side is smooth, and a crossing found at the end of a step is located by
 re-integrating the step to the crossing (Illinois regula falsi, to 1e-10 s), switching the mode,
 and finishing the step. The hand force is evaluated at the touchdown instant itself, where the
-damping term makes F_y jump to its maximum, and the running peak of F_y is refined between
-samples by the parabola through the last three samples, so a peak inside a step is not
-under-reported either.
+damping term makes F_y jump to its maximum; a maximum inside contact (the middle of three
+samples the largest) is located where dF_y/dt changes sign, by integrating to it from the middle
+sample, so a peak inside a step is neither under- nor over-reported (the parabola through the
+three samples, the fallback, missed a 2-ms spike by 1.4e-3).
 
 A simulation's state is one row of ``fallenv.physics.paper.state``; the scenario's ground and
 choice of equations live in the row too, so one batch can mix scenarios.
@@ -21,13 +22,18 @@ import numpy as np
 
 from fallenv.core.events import illinois_guess, illinois_update
 from fallenv.core.jit import kernel, parallel_kernel, prange
-from fallenv.core.peaks import note_contact_sample, start_contact_samples
+from fallenv.core.peaks import (
+    note_contact_sample,
+    note_peak,
+    shift_contact_samples,
+    start_contact_samples,
+)
 from fallenv.core.rk4 import limited_step, rk4_increment
 from fallenv.core.rows import STATUS_NONFINITE, as_flag, flag
 from fallenv.physics.paper.arm_profile import exponential_profile
 from fallenv.physics.paper.contact import ground_force
 from fallenv.physics.paper.dynamics import acceleration_response, prescribed_drive, torque_drive
-from fallenv.physics.paper.kinematics import hand_position, hand_velocity
+from fallenv.physics.paper.kinematics import hand_acceleration, hand_position, hand_velocity
 from fallenv.physics.paper.parameters import Body, Ground, Model
 from fallenv.physics.paper.shoulder import stop_torque
 from fallenv.physics.paper.state import Field, in_contact, is_finite_state
@@ -297,6 +303,76 @@ def stable_step(
 
 
 @kernel
+def _force_rate_y(m, d, row, t, s, torque, x0):
+    """N/s, dF_y/dt in contact: -(k_y y' + b_y y'') from (23), the push of a ground pressed in."""
+    ddphi1, ddphi2, _, _, _, _, phi2, dphi2 = evaluate(
+        m, d, row, t, s[0], s[1], s[2], s[3], torque, True, x0
+    )
+    dy = hand_velocity(m.body, s[0], s[1], phi2, dphi2)[1]
+    ddy = hand_acceleration(m.body, s[0], s[1], ddphi1, phi2, dphi2, ddphi2)[1]
+    return -(m.ground.ky * dy + m.ground.by * ddy)
+
+
+@kernel
+def _located_peak(m, d, row, t, s, lo, hi, g_lo, g_hi, torque, x0):
+    """(time, F_y) of the maximum of F_y between t + lo and t + hi, where dF_y/dt (g_lo >= 0 at
+    lo, g_hi < 0 at hi) turns negative: Illinois on dF_y/dt, integrating from (t, s), backwards
+    for lo < 0 (within one piece's length, the mode and torque those of (t, s))."""
+    side = 0
+    for _ in range(100):
+        if hi - lo < _LOCATE_TOL:
+            break
+        tau = illinois_guess(lo, hi, g_lo, g_hi)
+        g = _force_rate_y(
+            m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, True, x0), torque, x0
+        )
+        lo, hi, g_lo, g_hi, side = illinois_update(lo, hi, g_lo, g_hi, side, tau, g, g < 0.0)
+    tau = 0.5 * (lo + hi)
+    return t + tau, _force_y(
+        m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, True, x0), x0
+    )
+
+
+@kernel
+def _contact_sample(m, d, row, t_prev, s_prev, t, s, torque, x0):
+    """Note F_y at the end (t, s) of a piece in contact that began at (t_prev, s_prev), with a
+    maximum of F_y inside the last two pieces located (``_located_peak``) rather than estimated:
+    where the piece's end is a new peak but F_y already falls there, the maximum is inside this
+    piece; where the piece's start is the largest of the last three samples, it is on the side
+    of the start that dF_y/dt points to. Otherwise (no sign change found) the parabola through
+    the three samples estimates it (``note_contact_sample``)."""
+    fy = _force_y(m, d, row, t, s, x0)
+    ta, fa = row[Field.SAMPLE_A_T], row[Field.SAMPLE_A_FY]
+    tb, fb = row[Field.SAMPLE_B_T], row[Field.SAMPLE_B_FY]
+    if tb != t_prev or not t > tb:
+        note_contact_sample(row, t, fy, _PEAK_FIELDS)
+        return
+    g_lo = g_hi = np.nan
+    lo = hi = 0.0
+    if fy > row[Field.PEAK_FY]:
+        g_end = _force_rate_y(m, d, row, t, s, torque, x0)
+        if g_end < 0.0:
+            lo, hi, g_hi = 0.0, t - tb, g_end
+            g_lo = _force_rate_y(m, d, row, tb, s_prev, torque, x0)
+    elif tb > ta and fb >= fa and fb >= fy:
+        g_b = _force_rate_y(m, d, row, tb, s_prev, torque, x0)
+        if g_b >= 0.0:
+            lo, hi, g_lo = 0.0, t - tb, g_b
+            g_hi = _force_rate_y(m, d, row, t, s, torque, x0)
+        else:
+            lo, hi, g_hi = ta - tb, 0.0, g_b
+            g_lo = _force_rate_y(
+                m, d, row, ta, rk4_step(m, d, row, tb, s_prev, lo, torque, True, x0), torque, x0
+            )
+    if g_lo >= 0.0 and g_hi < 0.0:
+        t_peak, f_peak = _located_peak(m, d, row, tb, s_prev, lo, hi, g_lo, g_hi, torque, x0)
+        note_peak(row, t_peak, f_peak, _PEAK_FIELDS)
+        shift_contact_samples(row, t, fy, _PEAK_FIELDS)
+        return
+    note_contact_sample(row, t, fy, _PEAK_FIELDS)
+
+
+@kernel
 def _substep(m, d, row, torque, h):
     """One step of length h, split into pieces no longer than ``stable_step``, with every
     touchdown and lift-off located inside it."""
@@ -306,6 +382,7 @@ def _substep(m, d, row, torque, h):
     x0 = row[Field.X0]
     remaining = h
     switches = 0
+    sampled = np.nan  # time of the last contact sample taken inside the loop
     for _ in range(_MAX_PIECES):
         if remaining <= 0.0:
             break
@@ -332,10 +409,12 @@ def _substep(m, d, row, torque, h):
         y_end = _hand_y(m, s_end)
         if switches >= _MAX_SWITCHES or not _crossed(contact, y_end):
             # No crossing (or chattering beyond _MAX_SWITCHES: finish in the last mode).
+            t_prev, s_prev = t, s
             t, s = t + piece, s_end
             remaining -= piece
-            if contact and remaining > 0.0:
-                note_contact_sample(row, t, _force_y(m, d, row, t, s, x0), _PEAK_FIELDS)
+            if contact:
+                _contact_sample(m, d, row, t_prev, s_prev, t, s, torque, x0)
+                sampled = t
             continue
         tau = _locate(m, d, row, t, s, piece, torque, contact, x0, _hand_y(m, s), y_end)
         s = rk4_step(m, d, row, t, s, tau, torque, contact, x0)
@@ -364,7 +443,7 @@ def _substep(m, d, row, torque, h):
     row[Field.PHI1], row[Field.DPHI1], row[Field.PHI2], row[Field.DPHI2] = s
     row[Field.CONTACT] = as_flag(contact)
     row[Field.X0] = x0
-    if contact:
+    if contact and sampled != t:
         note_contact_sample(row, t, _force_y(m, d, row, t, s, x0), _PEAK_FIELDS)
     if remaining > 0.0 or not (
         np.isfinite(s[0]) and np.isfinite(s[1]) and np.isfinite(s[2]) and np.isfinite(s[3])
