@@ -39,6 +39,31 @@ def test_a_longer_t_max_runs_to_its_end_with_the_matching_limit():
     assert steps == 400 and info["t"] == pytest.approx(4.0)
 
 
+def test_a_longer_t_max_cut_by_the_registered_limit_says_what_to_pass():
+    env = gym.make("ForwardFall-v0", mode="baseline", t_max=4.0)
+    env.reset(seed=0)
+    for _ in range(300):
+        *_, terminated, truncated, _ = env.step(np.zeros(1, np.float32))
+    assert truncated and not terminated
+    with pytest.warns(UserWarning, match=r"t_max=4.0 s is 400 steps.*max_episode_steps=400"):
+        env.reset(seed=1)
+    with pytest.warns(UserWarning, match="max_episode_steps=400"):
+        gym.make_vec("ForwardFall-v0", num_envs=2, t_max=4.0)
+
+
+def test_no_word_when_the_limit_is_given_or_the_episode_ends_itself(recwarn):
+    for kwargs in ({"t_max": 4.0, "max_episode_steps": 400}, {"t_max": 2.0}, {}):
+        env = gym.make("ForwardFall-v0", mode="baseline", **kwargs)
+        env.reset(seed=0)
+        while True:
+            *_, terminated, truncated, _ = env.step(np.zeros(1, np.float32))
+            if terminated or truncated:
+                break
+        env.reset(seed=1)
+        gym.make_vec("ForwardFall-v0", num_envs=2, **kwargs)
+    assert not [w for w in recwarn if "max_episode_steps" in str(w.message)]
+
+
 def test_dt_and_real_time_render_fps():
     for control_dt, fps in ((0.01, 100), (0.02, 50)):
         env = gym.make("ForwardFall-v0", control_dt=control_dt)

@@ -411,6 +411,25 @@ def by_name(record: type, source: object, **derived: Any) -> Any:
     return record(**{f: derived[f] if f in derived else getattr(source, f) for f in record._fields})
 
 
+def registered_limit(env_spec: Any) -> int | None:
+    """The ``max_episode_steps`` registered for ``env_spec``'s id (``gym.make``'s TimeLimit when
+    none is passed); None without a spec or a limit."""
+    from gymnasium.envs.registration import registry
+
+    registered = registry.get(getattr(env_spec, "id", None)) if env_spec is not None else None
+    return None if registered is None else registered.max_episode_steps
+
+
+def cut_message(env_id: str, config: Any, limit: int) -> str:
+    """What to do when the registered TimeLimit is shorter than the steps ``t_max`` implies."""
+    own = config.max_episode_steps
+    return (
+        f"{env_id}: t_max={config.t_max} s is {own} steps of control_dt={config.control_dt} s, "
+        f"but gym.make's TimeLimit (the registered max_episode_steps) ends episodes at step "
+        f"{limit}; pass max_episode_steps={own} to gym.make / gym.make_vec for whole episodes"
+    )
+
+
 def check_steps(control_dt: float, physics_dt: float, t_max: float) -> None:
     """ValueError unless control_dt is a whole multiple of physics_dt and t_max is at least one
     control step."""

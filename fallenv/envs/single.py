@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
-from fallenv.envs.arguments import frames_per_second
+from fallenv.envs.arguments import cut_message, frames_per_second, registered_limit
 from fallenv.envs.contracts import divergence, reset_needed, runs_cleanly
 from fallenv.envs.spec import Engine, FallScenario, FallSpec
 from fallenv.render import RENDER_HEIGHT, RENDER_WIDTH, check_frame_size
@@ -63,6 +63,8 @@ class FallEnv(gym.Env):
         self._out = np.zeros(e.out_size)
         self._renderer: Renderer | None = None
         self._needs_reset = True
+        self._steps = 0  # of the current episode
+        self._warned_cut = False
         self.scenario: FallScenario | None = None
         """The current episode's scenario: the values its reset drew."""
 
@@ -72,6 +74,8 @@ class FallEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
+        self._note_a_cut_episode()
+        self._steps = 0
         e = self.engine
         self.scenario = e.sample(self.np_random, options)
         e.start(self.scenario, self._row, self._params)
@@ -97,6 +101,7 @@ class FallEnv(gym.Env):
             row[:] = saved
             e.refresh(row, params, obs, out)
             raise divergence(self.fall_spec.name, e.time(saved), self.scenario)
+        self._steps += 1
         o = e.outputs
         terminated, truncated = bool(out[o.TERMINATED] > 0.5), bool(out[o.TRUNCATED] > 0.5)
         self._needs_reset = terminated or truncated
@@ -104,6 +109,18 @@ class FallEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         return obs.copy(), float(out[o.REWARD]), terminated, truncated, info
+
+    def _note_a_cut_episode(self) -> None:
+        """Warn (once) when the episode just reset was cut by ``gym.make``'s TimeLimit at the
+        id's registered ``max_episode_steps``, short of the steps ``t_max`` implies (the
+        environment cannot see the wrapper, only that an unfinished episode was reset at
+        exactly that step)."""
+        limit = registered_limit(self.spec)
+        own = self.config.max_episode_steps
+        if self._warned_cut or self._needs_reset or limit is None or not self._steps == limit < own:
+            return
+        self._warned_cut = True
+        gym.logger.warn(cut_message(self.spec.id, self.config, limit))
 
     @property
     def dt(self) -> float:

@@ -6,11 +6,13 @@ from __future__ import annotations
 
 from typing import Any, ClassVar
 
+import gymnasium as gym
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from fallenv.core.rows import flag
+from fallenv.envs.arguments import cut_message
 from fallenv.envs.arguments import frames_per_second as _fps
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.spec import FallSpec
@@ -58,6 +60,13 @@ class FallVectorEnv(VectorEnv):
         self.num_envs = self.batch.num_envs
         self.render_mode = render_mode
         self.max_episode_steps = max_episode_steps
+        if max_episode_steps is not None and (
+            max_episode_steps
+            == self.fall_spec.default_max_episode_steps
+            < self.config.max_episode_steps
+        ):
+            # gym.make_vec passes the registered limit unless given one: t_max was raised alone.
+            gym.logger.warn(cut_message(self.fall_spec.name, self.config, max_episode_steps))
         self.single_action_space = self.batch.action_space()
         self.single_observation_space = self.batch.observation_space()
         self.action_space = batch_space(self.single_action_space, self.num_envs)
