@@ -64,6 +64,25 @@ def test_default_space_is_valid():
         ({"gamma": {"type": "uniform", "low": 0.9, "high": 0.99}}, "type: one of"),
         ({"n_steps": {"type": "categorical", "choices": []}}, "choices"),
         ({"policy_kwargs.net_arc": {"type": "categorical", "choices": [1]}}, "net_arc"),
+        ({"gamma": {"type": "float", "low": "abc", "high": 0.99}}, "low must be a finite number"),
+        ({"gamma": {"type": "float", "low": 0.99, "high": 0.9}}, "needs low <= high"),
+        (
+            {"ent_coef": {"type": "float", "low": 0.0, "high": 0.01, "log": True}},
+            r"ent_coef: log: true needs low > 0",
+        ),
+        (
+            {"ent_coef": {"type": "float", "low": 0.001, "high": 0.01, "log": "yes"}},
+            "log must be true or false",
+        ),
+        (
+            {"n_steps": {"type": "float", "low": 64, "high": 512}},
+            "n_steps: type float samples floats, but n_steps is int",
+        ),
+        ({"n_steps": {"type": "int", "low": 64.5, "high": 512}}, "low must be an integer"),
+        (
+            {"learning_rate": {"type": "float", "low": 1e-4, "high": 1e-3, "format": "lin_{x}"}},
+            "format must be a str.format pattern",
+        ),
     ],
 )
 def test_bad_spaces_are_usage_errors(tmp_path, capsys, params, match):

@@ -27,6 +27,7 @@ When the worker is done, the best trial of the study so far is written as a conf
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import socket
 import time
@@ -128,16 +129,48 @@ class Space:
                 raise SpaceError(f"{where}: choices must be a non-empty list or mapping")
             values = list(choices.values()) if isinstance(choices, dict) else choices
         else:
-            if "low" not in spec or "high" not in spec or not spec["low"] <= spec["high"]:
-                raise SpaceError(f"{where}: needs low <= high")
-            values = [spec["low"], spec["high"]]
+            values = self._check_range(where, spec)
             if spec["type"] == "float" and "format" in spec:
-                values = [spec["format"].format(v) for v in values]
+                fmt = spec["format"]
+                try:
+                    values = [fmt.format(v) for v in values]
+                except (AttributeError, IndexError, KeyError, ValueError) as e:
+                    raise SpaceError(f"{where}: format must be a str.format pattern such as "
+                                     f"'lin_{{:.2e}}', got {fmt!r} ({e})") from None  # fmt: skip
+            sampled = str if "format" in spec else (float if spec["type"] == "float" else int)
+            setting = SETTINGS[top]
+            if "." not in key and not any(issubclass(sampled, t) for t in setting.types):
+                # Both bounds may be valid while every sample between them is not (a float
+                # range on an integer setting): say so before a trial runs.
+                allowed = " or ".join(t.__name__ for t in setting.types)
+                raise SpaceError(f"{where}: type {spec['type']} samples {sampled.__name__}s, "
+                                 f"but {top} is {allowed}")  # fmt: skip
         for v in values:  # every choice and both bounds are valid settings on their own
             try:
                 validate(_dotted(self.base, key, v), source=where, env_id=self.env_id)
             except ConfigError as e:
                 raise SpaceError(str(e)) from e
+
+    @staticmethod
+    def _check_range(where: str, spec: dict) -> list:
+        """The bounds of a float or int parameter, checked as Optuna will use them."""
+        kind = float if spec["type"] == "float" else int
+        bounds = []
+        for name in ("low", "high"):
+            v = spec.get(name)
+            ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            if not ok or (kind is int and not isinstance(v, int)):
+                what = "a finite number" if kind is float else "an integer"
+                raise SpaceError(f"{where}: {name} must be {what}, got {v!r}")
+            bounds.append(v)
+        if not bounds[0] <= bounds[1]:
+            raise SpaceError(f"{where}: needs low <= high, got {bounds[0]!r} > {bounds[1]!r}")
+        log = spec.get("log", False)
+        if not isinstance(log, bool):
+            raise SpaceError(f"{where}: log must be true or false, got {log!r}")
+        if log and not bounds[0] > 0:
+            raise SpaceError(f"{where}: log: true needs low > 0, got {bounds[0]!r}")
+        return bounds
 
     def suggest(self, trial) -> dict[str, Any]:
         """The flat settings of one trial: the base with the sampled values."""
