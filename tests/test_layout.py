@@ -190,3 +190,25 @@ def test_public_functions_have_type_hints():
             if unannotated:
                 missing.append(f"{path.relative_to(ROOT)}:{fn.name} {unannotated}")
     assert not missing, "\n".join(missing)
+
+
+def test_a_damaged_kernel_cache_is_compiled_again(tmp_path, monkeypatch):
+    """A cache file cut short (a full disk, a killed process) made numba raise an
+    UnpicklingError at the kernel's first call; now the kernel compiles again."""
+    code = ("from fallenv.core.table1 import BodyParameters\n"
+            "from fallenv.physics.paper.kinematics import shoulder_position\n"
+            "print(shoulder_position(BodyParameters().record(), 1.0))\n")  # fmt: skip
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
+    first = subprocess.run([sys.executable, "-c", code], check=True, cwd=tmp_path,
+                           capture_output=True, text=True).stdout  # fmt: skip
+    own = Path(cache_dir(PACKAGE, "fallenv.physics.paper.kinematics"))
+    for suffix in ("nbi", "nbc"):
+        files = list(own.rglob(f"kinematics.shoulder_position-*.{suffix}"))
+        assert files, suffix
+        for path in files:
+            path.write_bytes(path.read_bytes()[:10])
+        again = subprocess.run([sys.executable, "-c", code], cwd=tmp_path,
+                               capture_output=True, text=True)  # fmt: skip
+        assert again.returncode == 0 and again.stdout == first, again.stderr
+        assert all(p.stat().st_size > 10 for p in own.rglob("kinematics.shoulder_position-*"))

@@ -18,6 +18,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import os
+import pickle
 import re
 import sys
 from collections.abc import Callable, Iterable, Mapping
@@ -108,6 +109,29 @@ def cache_dir(
     return str(root / f"numba-{numba.__version__}-{digest}")
 
 
+def drop_unreadable_cache(folder: str | Path) -> list[Path]:
+    """Delete the cached kernels under ``folder`` that numba could not read back, and return
+    them: an index (``.nbi``) or data file (``.nbc``) cut short by a full disk or a killed
+    process made numba raise at the kernel's first call (an ``UnpicklingError`` from its
+    cache) instead of compiling again. Read as numba's ``IndexDataCacheFile`` reads them."""
+    dropped = []
+    for index in sorted(Path(folder).rglob("*.nbi")):
+        try:
+            with open(index, "rb") as f:
+                pickle.load(f)  # numba's version
+                _, overloads = pickle.loads(f.read())
+            for name in overloads.values():
+                pickle.loads((index.parent / name).read_bytes())
+        except FileNotFoundError:
+            continue  # another process is replacing it
+        except Exception:  # noqa: BLE001 - whatever numba would raise on it
+            stem = index.name.removesuffix(".nbi")
+            for path in (index, *index.parent.glob(f"{stem}.*.nbc")):
+                path.unlink(missing_ok=True)
+                dropped.append(path)
+    return dropped
+
+
 _USER_CACHE_DIR = bool(os.environ.get("NUMBA_CACHE_DIR"))
 _GRAPH = _import_graph(PACKAGE)
 """This installation's modules and imports, read once per process."""
@@ -117,7 +141,9 @@ if not _USER_CACHE_DIR:
 
 @functools.cache
 def _module_cache_dir(module: str) -> str:
-    return cache_dir(PACKAGE, module, _GRAPH)
+    folder = cache_dir(PACKAGE, module, _GRAPH)
+    drop_unreadable_cache(folder)
+    return folder
 
 
 def _cached(**options: Any) -> Callable[[Callable], Any]:
