@@ -93,6 +93,22 @@ def test_bad_spaces_are_usage_errors(tmp_path, capsys, params, match):
     assert re.search(match, capsys.readouterr().err)
 
 
+def test_trial_budget_on_the_command_line_and_base_config_beside_the_space(tmp_path, capsys):
+    space = tune.Space(tune.DEFAULT_SPACE, trial_timesteps=2048)
+    assert space.trial_base["n_timesteps"] == 2048
+    assert space.best_config({}).n_timesteps == tune.Space(tune.DEFAULT_SPACE).base["n_timesteps"]
+    copy = tmp_path / "tune.yaml"
+    copy.write_text(tune.DEFAULT_SPACE.read_text())
+    with pytest.raises(SystemExit):
+        tune.main(["--n-trials", "1", "--space", str(copy), "--storage", "sqlite://"])
+    err = capsys.readouterr().err
+    assert "base_config 'ppo.yaml' is read from the space file's folder" in err
+    assert str(tmp_path / "ppo.yaml") in err
+    with pytest.raises(SystemExit):
+        tune.main(["--n-trials", "1", "--trial-timesteps", "0", "--storage", "sqlite://"])
+    assert "--trial-timesteps: must be >= 1" in capsys.readouterr().err
+
+
 def _worker(tmp_path: Path, storage: str, name: str) -> subprocess.Popen:
     argv = [sys.executable, str(ROOT / "train" / "tune.py"), "--n-trials", "2",
             "--storage", storage, "--study", "shared", "--space", str(_space(tmp_path)),

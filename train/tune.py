@@ -84,7 +84,11 @@ class Space:
     """A search space file: the base settings and the parameters to sample."""
 
     def __init__(
-        self, path: str | Path, overrides: list[str] | None = None, env_id: str | None = None
+        self,
+        path: str | Path,
+        overrides: list[str] | None = None,
+        env_id: str | None = None,
+        trial_timesteps: int | None = None,
     ) -> None:
         self.path = Path(path)
         data = read_yaml(self.path)
@@ -97,11 +101,20 @@ class Space:
                 f"{', '.join(sorted(SPACE_KEYS))}"
             )
         base = self.path.parent / data.get("base_config", "ppo.yaml")
+        if not base.is_file():
+            raise SpaceError(
+                f"{self.path}: base_config {data.get('base_config', 'ppo.yaml')!r} is read from "
+                f"the space file's folder, and {base} is not a file (a copy of configs/tune.yaml "
+                f"elsewhere needs an absolute base_config; or keep the file and pass "
+                f"--trial-timesteps)"
+            )
         self.base_path = base
         self.env_id, flat = flatten(read_yaml(base), str(base), env_id)
         self.base = merge(flat, parse_overrides(overrides or []))
         trial_settings = {k: data[k] for k in ("n_timesteps", "eval_freq", "n_eval_episodes")
                           if k in data}  # fmt: skip
+        if trial_timesteps is not None:
+            trial_settings["n_timesteps"] = trial_timesteps
         self.trial_base = {**self.base, **trial_settings}
         self.pruner = dict(data.get("pruner") or {})
         self.sampler = dict(data.get("sampler") or {})
@@ -328,6 +341,10 @@ def main(argv: list[str] | None = None):
     p.add_argument("--space", default=str(DEFAULT_SPACE), help="search space YAML")
     p.add_argument("--env", default=None, metavar="ID", help="the base config's section")
     p.add_argument("--seed", type=int, default=0, help="trial n trains with seed + n")
+    p.add_argument(
+        "--trial-timesteps", type=int, default=None, metavar="N",
+        help="steps each trial trains (default: the space file's n_timesteps)",
+    )  # fmt: skip
     p.add_argument("--best-out", default=None, help="best config (default runs/tune_<study>_best)")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="base config overrides")
     args = p.parse_intermixed_args(argv)
@@ -335,8 +352,10 @@ def main(argv: list[str] | None = None):
         p.error(f"--n-trials: must be >= 1, got {args.n_trials}")
     if not 0 <= args.seed <= 2**32 - 1:
         p.error(f"--seed: must be in [0, {2**32 - 1}], got {args.seed}")
+    if args.trial_timesteps is not None and args.trial_timesteps < 1:
+        p.error(f"--trial-timesteps: must be >= 1, got {args.trial_timesteps}")
     try:
-        space = Space(args.space, args.overrides, args.env)
+        space = Space(args.space, args.overrides, args.env, args.trial_timesteps)
     except (ConfigError, SpaceError) as e:
         p.error(str(e))
 
