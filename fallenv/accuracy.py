@@ -11,7 +11,10 @@ tolerance while ``dt / 10`` and ``dt / 20`` agree within it (the finer two being
 
 Tolerances, as the README states them: ForwardFall-v0, peak F_y to 1e-3 relative or a thousandth
 of a body weight, touchdown to 1 ms; ForwardFallElbow-v0, the peak hand force to 0.5 % (or a
-thousandth of a body weight) and the trunk's impact speed to 0.1 %, the same outcome.
+thousandth of a body weight) and the trunk's impact speed to 0.1 %, the same outcome; a hand
+force still rising when the episode ends (the hands touched down just before the end, after
+the trunk) is allowed the share of the touchdown's shift d between the runs, 0.5 % + d / (end -
+touchdown), with the touchdowns within 0.1 ms of each other.
 """
 
 from __future__ import annotations
@@ -93,6 +96,10 @@ class Target:
     impact_ends: bool
     """The model has no trunk contact: a trunk impact ends what the model means
     (``IMPACT_WINDOW``)."""
+    atol_rising: float = math.nan
+    """s: a hand force still rising when the episode ends (hands that touched down just before
+    it, after the trunk landed) is compared allowing for the shift of the touchdown between the
+    runs, which must agree to this (NaN: compared as a peak)."""
 
 
 def _targets() -> dict[str, Target]:
@@ -101,7 +108,9 @@ def _targets() -> dict[str, Target]:
 
     return {
         "ForwardFall-v0": Target(ForwardFallEnv, draw_paper, 1e-3, math.inf, 1e-3, True),
-        "ForwardFallElbow-v0": Target(ForwardFallElbowEnv, draw_elbow, 5e-3, 1e-3, math.inf, False),
+        "ForwardFallElbow-v0": Target(
+            ForwardFallElbowEnv, draw_elbow, 5e-3, 1e-3, math.inf, False, atol_rising=1e-4
+        ),
     }
 
 
@@ -142,10 +151,26 @@ def _before_impact(runs: list[dict], steps: int) -> list[dict]:
     return [{**r, "peak_force_y": r["peaks"][k]} for r in runs]
 
 
+def _rising_at_end(run: dict) -> bool:
+    """Whether a run's running peak is its hand force at the episode's last instant (a force
+    still rising when the episode ends)."""
+    end = run.get("t", math.inf)
+    return run.get("peak_time", -math.inf) >= end - 1e-12 and run["peak_force_y"] > 0.0
+
+
 def _close(a: dict, b: dict, t: Target, weight: float) -> bool:
     """Whether two runs of a setting agree within the target's tolerances."""
     peak_a, peak_b = a["peak_force_y"], b["peak_force_y"]
-    if not math.isclose(peak_a, peak_b, rel_tol=t.rtol_peak, abs_tol=1e-3 * weight):
+    rtol = t.rtol_peak
+    if not math.isnan(t.atol_rising) and _rising_at_end(a) and _rising_at_end(b):
+        # F_y grows from 0 at touchdown, about as F (t - t_td) / (end - t_td): a touchdown
+        # shifted by d moves the end's force by F d / (end - t_td), which is no error of the
+        # force (the touchdown is held to atol_rising).
+        shift = abs(a["touchdown_time"] - b["touchdown_time"])
+        if not shift <= t.atol_rising:
+            return False
+        rtol += shift / max(a["t"] - max(a["touchdown_time"], b["touchdown_time"]), 1e-9)
+    if not math.isclose(peak_a, peak_b, rel_tol=rtol, abs_tol=1e-3 * weight):
         return False
     ta, tb = a["touchdown_time"], b["touchdown_time"]
     touched = math.isfinite(ta) or math.isfinite(tb)
@@ -168,7 +193,7 @@ def explore(
     each at dt, dt / 10 and dt / 20."""
     t = _targets()[env_id]
     rng = np.random.default_rng(seed)
-    coarse, unresolved, at_impact = [], [], []
+    coarse, unresolved, at_impact, rising = [], [], [], []
     worst = (0.0, None)
     for i in range(n):
         if progress and i and i % 100 == 0:
@@ -187,6 +212,9 @@ def explore(
             continue
         if not _close(runs[0], runs[1], t, weight):
             coarse.append(kwargs)
+        if not math.isnan(t.atol_rising) and all(_rising_at_end(r) for r in runs):
+            rising.append(kwargs)
+            continue  # not a peak: not ranked among the peaks' differences
         ref = runs[1]["peak_force_y"]
         err = abs(runs[0]["peak_force_y"] - ref) / max(abs(ref), 1e-3 * weight)
         if err > worst[0]:
@@ -196,6 +224,7 @@ def explore(
         "coarse": coarse,
         "unresolved": unresolved,
         "at_impact": at_impact,
+        "rising": rising,
         "worst_peak": worst,
     }
 
@@ -220,7 +249,8 @@ def main(argv: list[str] | None = None) -> int:
     r = explore(args.env, args.settings, args.seed, args.mode)
     print(f"{args.env}: {r['settings']} settings, whole episodes, random actions; "
           f"{len(r['coarse'])} coarse-step errors, {len(r['unresolved'])} unresolved "
-          f"(dt / 10 and dt / 20 disagree), {len(r['at_impact'])} compared up to a trunk impact; "
+          f"(dt / 10 and dt / 20 disagree), {len(r['at_impact'])} compared up to a trunk impact, "
+          f"{len(r['rising'])} with a hand force still rising at the end; "
           f"worst peak difference {r['worst_peak'][0]:.2e}")  # fmt: skip
     modes = sorted({kw["mode"] for kw in r["coarse"] + r["unresolved"] if "mode" in kw})
     for mode in modes:

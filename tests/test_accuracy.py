@@ -23,6 +23,13 @@ def test_baseline_mode_whole_episodes_have_no_coarse_step_error():
     assert len(r["unresolved"]) <= 2
 
 
+@pytest.mark.slow
+def test_elbow_whole_episodes_have_no_coarse_step_error():
+    r = accuracy.explore("ForwardFallElbow-v0", 200, seed=3, progress=False)
+    assert r["coarse"] == [], r["coarse"]
+    assert len(r["unresolved"]) <= 1
+
+
 def test_baseline_episodes_are_compared_before_their_trunk_impact():
     # The paper's model goes on after a trunk impact (the body passes through the floor, at
     # hundreds of body weights): what is compared is the peak 10 ms before the first impact.
@@ -46,6 +53,20 @@ def test_a_difference_over_the_tolerance_is_an_error():
     assert accuracy._close(b, dict(b), e, 700.0)
     assert not accuracy._close(b, {**b, "arrested": False}, e, 700.0)
     assert not accuracy._close(b, {**b, "trunk_impact_speed": 0.4}, e, 700.0)
+    # Hands that touch down 0.1 ms before the end (after the trunk): the force still rises, and
+    # a touchdown 5 us later in one run lowers it by 5 %; that is allowed for, not more.
+    late = {**b, "t": 0.632, "peak_time": 0.632, "touchdown_time": 0.6319, "peak_force_y": 28.4}
+    shifted = {**late, "touchdown_time": 0.631905}
+    assert accuracy._close(late, {**shifted, "peak_force_y": 27.1}, e, 700.0)
+    assert not accuracy._close(late, {**shifted, "peak_force_y": 25.0}, e, 700.0)
+    assert not accuracy._close(late, {**late, "peak_force_y": 27.1}, e, 700.0)  # same touchdown
+    assert not accuracy._close(late, {**late, "touchdown_time": 0.6317}, e, 700.0)
+    assert not accuracy._close(late, {**shifted, "peak_force_y": 27.1, "peak_time": 0.631}, e,
+                               700.0)  # fmt: skip
+    assert not accuracy._close(late, {**shifted, "peak_force_y": 27.1}, t, 700.0)  # not for v0
+    settled = {**late, "touchdown_time": 0.2}  # rising at the end after 0.4 s on the hands
+    assert not accuracy._close(settled, {**settled, "touchdown_time": 0.200005,
+                                         "peak_force_y": 27.1}, e, 700.0)  # fmt: skip
 
 
 def test_bad_arguments_are_refused_by_name(capsys):
