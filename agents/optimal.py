@@ -25,7 +25,7 @@ from __future__ import annotations
 import hashlib
 import math
 import zipfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -110,6 +110,23 @@ def _cached_plans(path: Path, n: int) -> list[Plan] | None:
     if len(knots) != n or len(returns) != n:
         return None
     return [Plan(k, times, float(r)) for k, r in zip(knots, returns, strict=True)]
+
+
+@dataclass(frozen=True)
+class Search:
+    """One batch search still to run (``OptimalAgent.search_for``): what ``optimise`` takes,
+    and the cache file its plans go to. It pickles, so it can run in another process or on
+    another machine (``train.common.cluster``)."""
+
+    config: Config
+    scenarios: list
+    cem: CEMConfig
+    warm: list | None
+    path: Path | None
+
+    def run(self, progress: Callable[[int], None] | None = None) -> list[Plan]:
+        """The plans, by ``optimise``."""
+        return optimise(self.config, self.scenarios, self.cem, self.warm, progress)
 
 
 @dataclass(frozen=True)
@@ -233,8 +250,12 @@ def optimise(
     scenarios: Sequence[FallScenario],
     cem: CEMConfig = CEMConfig(),
     warm: Sequence[Sequence[Sequence[float]]] | None = None,
+    progress: Callable[[int], None] | None = None,
 ) -> list[Plan]:
     """The best plan found for each scenario, all scenarios searched together.
+
+    ``progress(1)`` is called after each of the search's ``search_steps(cem)`` batches of
+    episodes (the warm starts', then every iteration's).
 
     Two stages: CEM over ``n_knots`` knots from the best of the exponential warm starts (and of
     ``warm`` sampled at the knots), then CEM at the resolution of the control step, around the
@@ -270,7 +291,9 @@ def optimise(
             for i, s in enumerate(scenarios)
         ]
     )
+    tick = progress or (lambda n: None)
     start_returns = episode_returns(config, scenarios, starts, knot_times)
+    tick(1)
     mean = starts[np.arange(n_s), np.argmax(start_returns, axis=1)]
     std = np.full_like(mean, cem.init_std)
     best = mean.copy()
@@ -285,9 +308,15 @@ def optimise(
         elite = np.take_along_axis(cand, _along(order[:, :n_elite], cand), axis=1)
         mean = elite.mean(axis=1)
         std = np.maximum(elite.std(axis=1), cem.min_std)
+        tick(1)
     if cem.fine_iterations <= 0:
         return [Plan(best[s], knot_times, float(best_return[s])) for s in range(n_s)]
-    return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans)
+    return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans, tick)
+
+
+def search_steps(cem: CEMConfig) -> int:
+    """The batches of episodes ``optimise`` plays (its ``progress`` calls)."""
+    return 1 + cem.iterations + max(cem.fine_iterations, 0)
 
 
 def _keep_best(
@@ -328,6 +357,7 @@ def _refine(
     best_knots: np.ndarray,
     best_return: np.ndarray,
     warm_plans: list[list[np.ndarray]],
+    tick: Callable[[int], None],
 ) -> list[Plan]:
     """The second stage: CEM on one action per control step around the best plan so far.
 
@@ -360,6 +390,7 @@ def _refine(
         mean = elite.mean(axis=1)
         elite_z = np.take_along_axis(z, _along(order[:, :n_elite], z), axis=1)
         std = np.maximum(elite_z.std(axis=1), 0.1 * cem.fine_std)
+        tick(1)
     return [Plan(best[s], times, float(best_return[s])) for s in range(n_s)]
 
 
@@ -380,6 +411,11 @@ class OptimalPolicy:
         self._env: ForwardFallEnv | None = None
         self._step = 0
 
+    @property
+    def search_steps(self) -> int:
+        """The ``progress`` calls of one search (``search_steps``)."""
+        return search_steps(self.cem)
+
     @staticmethod
     def _key(scenario: FallScenario) -> tuple:
         if hasattr(scenario, "ground"):  # the paper's: what action mode depends on
@@ -393,8 +429,10 @@ class OptimalPolicy:
         scenarios: Sequence[FallScenario],
         cache: Path | None = None,
         warm: Sequence[Sequence[Sequence[float]]] | None = None,
+        progress: Callable[[int], None] | None = None,
     ) -> None:
-        """Search the plans of ``scenarios`` in one batch.
+        """Search the plans of ``scenarios`` in one batch (``progress``: see ``optimise``; not
+        called for plans already known or cached).
 
         ``warm[i]``: action sequences (one action per control step, as played) that scenario i's
         search starts from besides the exponential profiles, e.g. PPO's episodes on it; the plan
@@ -402,11 +440,24 @@ class OptimalPolicy:
         stored there under a hash of the environment configuration, the search settings, the
         scenarios, the warm starts and the package's sources, and reused.
         """
+        search = self.search_for(config, scenarios, cache, warm)
+        if search is not None:
+            self.store(search, search.run(progress))
+
+    def search_for(
+        self,
+        config: Config,
+        scenarios: Sequence[FallScenario],
+        cache: Path | None = None,
+        warm: Sequence[Sequence[Sequence[float]]] | None = None,
+    ) -> Search | None:
+        """The search ``prepare`` would run (to run anywhere, then ``store``), or None when every
+        plan is known or cached (cached plans are taken in)."""
         if warm is not None and len(warm) != len(scenarios):
             raise ValueError(f"warm must give sequences for {len(scenarios)} scenarios")
         todo_i = [i for i, s in enumerate(scenarios) if self._key(s) not in self._plans]
         if not todo_i:
-            return
+            return None
         todo = [scenarios[i] for i in todo_i]
         todo_warm = None if warm is None else [warm[i] for i in todo_i]
         path = None
@@ -421,18 +472,24 @@ class OptimalPolicy:
             key = repr((config, self.cem, [self._key(s) for s in todo], sources_digest(),
                         warm_digest.hexdigest() if todo_warm else None))  # fmt: skip
             path = Path(cache) / f"optimal-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+        search = Search(config, todo, self.cem, todo_warm, path)
         plans = _cached_plans(path, len(todo)) if path is not None else None
         if plans is None:
-            plans = optimise(config, todo, self.cem, todo_warm)
-            if path is not None:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                arrays = {
-                    "knots": np.stack([p.knots for p in plans]),
-                    "knot_times": plans[0].knot_times,
-                    "returns": np.array([p.episode_return for p in plans]),
-                }
-                atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
-        for s, plan in zip(todo, plans, strict=True):
+            return search
+        self.store(search, plans, write=False)
+        return None
+
+    def store(self, search: Search, plans: Sequence[Plan], write: bool = True) -> None:
+        """Take in the plans of ``search`` (and write its cache file, if it has one)."""
+        if write and search.path is not None:
+            search.path.parent.mkdir(parents=True, exist_ok=True)
+            arrays = {
+                "knots": np.stack([p.knots for p in plans]),
+                "knot_times": plans[0].knot_times,
+                "returns": np.array([p.episode_return for p in plans]),
+            }
+            atomic_write(search.path, lambda tmp: np.savez(tmp, **arrays))
+        for s, plan in zip(search.scenarios, plans, strict=True):
             self._plans[self._key(s)] = plan
 
     def reset(self, env: ForwardFallEnv) -> None:

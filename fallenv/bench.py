@@ -32,6 +32,7 @@ import numpy as np
 
 import fallenv  # noqa: F401 - registers ForwardFall-v0
 from fallenv.physics.paper.scenario import SCENARIO_LIMITS
+from fallenv.progress import Stage
 
 BATCH_SIZES = (16, 64, 256, 1024)
 ELBOW_BATCH_SIZES = (16, 64, 256)
@@ -104,12 +105,15 @@ def busy_processes(n: int) -> Iterator[list[int]]:
 
 
 def _measure(cases: dict[str, Callable[[], float]], repeats: int) -> dict[str, float]:
-    for run in cases.values():
-        run()  # warm up: compilation, caches
-    rates: dict[str, list[float]] = {name: [] for name in cases}
-    for _ in range(repeats):
-        for name, run in cases.items():  # interleaved, so load changes hit every case alike
-            rates[name].append(run())
+    with Stage("bench: runs", total=len(cases) * (repeats + 1), unit="run") as bar:
+        for run in cases.values():
+            run()  # warm up: compilation, caches
+            bar.advance()
+        rates: dict[str, list[float]] = {name: [] for name in cases}
+        for _ in range(repeats):
+            for name, run in cases.items():  # interleaved, so load changes hit every case alike
+                rates[name].append(run())
+                bar.advance()
     return {name: statistics.median(values) for name, values in rates.items()}
 
 

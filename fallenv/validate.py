@@ -32,6 +32,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -50,6 +51,7 @@ from fallenv.physics.elbow.segments import (
 )
 from fallenv.physics.elbow.state import Field
 from fallenv.physics.elbow.strategies import STRATEGIES, controls, model_for, strategy
+from fallenv.progress import Stage
 
 # ---------------------------------------------------------------------------------------------
 # 1. Published numbers
@@ -405,12 +407,19 @@ class Results:
     """The young man from standing on a rigid floor, by strategy (``natural``: the default)."""
 
 
-def run_all() -> Results:
-    """Simulate every protocol (a second or two once the kernels are compiled)."""
-    return Results(
-        kneeling={s: degoede_fall(s) for s in STRATEGIES},
-        standing={s: default_fall(s) for s in STRATEGIES},
-    )
+def run_all(progress: Callable[[int], None] | None = None) -> Results:
+    """Simulate every protocol (a second or two once the kernels are compiled);
+    ``progress(1)`` after each of its ``2 len(STRATEGIES)`` falls."""
+    tick = progress or (lambda n: None)
+
+    def each(fall: Callable[[str], Any]) -> dict:
+        out = {}
+        for s in STRATEGIES:
+            out[s] = fall(s)
+            tick(1)
+        return out
+
+    return Results(kneeling=each(degoede_fall), standing=each(default_fall))
 
 
 def rows(r: Results) -> list[Row]:
@@ -653,7 +662,8 @@ def main(argv: Sequence[str | os.PathLike[str]] | None = None) -> int:
     except (ImportError, ValueError) as exc:
         parser.error(str(exc))
     start = time.perf_counter()
-    results = run_all()
+    with Stage("validate: falls", total=2 * len(STRATEGIES), unit="fall") as bar:
+        results = run_all(bar.advance)
     table = rows(results)
     args.out.mkdir(parents=True, exist_ok=True)
     write_csv(table, args.out / CSV_NAME)

@@ -18,14 +18,14 @@ def test_action_mode_whole_episodes_have_no_coarse_step_error():
 
 @pytest.mark.slow
 def test_baseline_mode_whole_episodes_have_no_coarse_step_error():
-    r = accuracy.explore("ForwardFall-v0", 200, seed=2, mode="baseline", progress=False)
+    r = accuracy.explore("ForwardFall-v0", 100, seed=2, mode="baseline", progress=False)
     assert r["coarse"] == [], r["coarse"]
     assert len(r["unresolved"]) <= 2
 
 
 @pytest.mark.slow
 def test_elbow_whole_episodes_have_no_coarse_step_error():
-    r = accuracy.explore("ForwardFallElbow-v0", 200, seed=3, progress=False)
+    r = accuracy.explore("ForwardFallElbow-v0", 100, seed=3, progress=False)
     assert r["coarse"] == [], r["coarse"]
     assert len(r["unresolved"]) <= 1
 

@@ -346,14 +346,13 @@ def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, m
     import agents.optimal
 
     kwargs = {"optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8)}}
-    rows = evaluation.evaluate_envelope(
-        [tiny_run],
-        out=tmp_path / "env",
-        falls_per_cell=1,
-        optimal=True,
-        agent_kwargs=kwargs,
-        cache=tmp_path / "cache",
-    )
+
+    def envelope(name: str, cache: str, **kw) -> list[dict]:
+        return evaluation.evaluate_envelope([tiny_run], out=tmp_path / name, falls_per_cell=1,
+                                            optimal=True, agent_kwargs=kwargs,
+                                            cache=tmp_path / cache, **kw)  # fmt: skip
+
+    rows = envelope("env", "cache")  # the 36 cells' searches on the default local cluster
     agents_seen = {r["agent"] for r in rows}
     assert {"passive", "exponential", "optimal", "ppo"} <= agents_seen
     assert len(list((tmp_path / "cache").glob("optimal-*.npz"))) == 36  # one per cell
@@ -365,17 +364,13 @@ def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, m
         raise AssertionError("the plans should come from the cache")
 
     monkeypatch.setattr(agents.optimal, "optimise", no_search)
-    again = evaluation.evaluate_envelope(
-        [tiny_run],
-        out=tmp_path / "env2",
-        falls_per_cell=1,
-        optimal=True,
-        agent_kwargs=kwargs,
-        cache=tmp_path / "cache",
-    )
+    again = envelope("env2", "cache")
     np.testing.assert_equal(  # NaN for NaN
         [r for r in again if r["agent"] == "optimal"], [r for r in rows if r["agent"] == "optimal"]
     )
+    monkeypatch.undo()
+    serial = envelope("env3", "cache_serial", cluster="serial")  # one after the other, here
+    np.testing.assert_equal(serial, rows)  # the local cluster's table, bit for bit
 
 
 def _clean_env() -> dict:

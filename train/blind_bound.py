@@ -43,6 +43,7 @@ from fallenv.envs.batch import FallBatch
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField
+from fallenv.progress import Stage
 from train.common.config import RUNS
 from train.common.scenarios import GROUNDS, draw_ground
 
@@ -299,16 +300,18 @@ def main(argv: list[str] | None = None) -> None:
     soft_grounds, grounds = fall_start_grounds(rng, args.soft, args.grounds)
     args.out.mkdir(parents=True, exist_ok=True)
     rows, t0 = [], time.time()
-    for v0 in args.v0:
-        for dynamics in args.dynamics:
-            for adhesive in (a == "true" for a in args.adhesive):
-                print(f"v0 = {v0} m/s, {dynamics}, adhesive {adhesive}", flush=True)
-                rows.append(bound(config, v0, dynamics, adhesive, soft_grounds, grounds,
-                                  OPTIMUM, rng))  # fmt: skip
-                r = rows[-1]
-                print(f"  shared prefix: soft arrested {r['soft_arrested']}/{args.soft}, median "
+    starts = [(v0, dynamics, a == "true") for v0 in args.v0 for dynamics in args.dynamics
+              for a in args.adhesive]  # fmt: skip
+    with Stage("blind bound: fall starts", total=len(starts), unit="start") as bar:
+        for v0, dynamics, adhesive in starts:
+            bar.write(f"v0 = {v0} m/s, {dynamics}, adhesive {adhesive}")
+            rows.append(bound(config, v0, dynamics, adhesive, soft_grounds, grounds,
+                              OPTIMUM, rng, log=bar.write))  # fmt: skip
+            r = rows[-1]
+            bar.write(f"  shared prefix: soft arrested {r['soft_arrested']}/{args.soft}, median "
                       f"ratio {r['median_ratio']:.3f} [{r['min_ratio']:.3f}, "
-                      f"{r['max_ratio']:.3f}] ({time.time() - t0:.0f} s)", flush=True)  # fmt: skip
+                      f"{r['max_ratio']:.3f}] ({time.time() - t0:.0f} s)")  # fmt: skip
+            bar.advance()
     (args.out / "blind_bound.md").write_text(
         markdown(rows, args.soft, args.grounds, time.time() - t0)
     )

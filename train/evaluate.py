@@ -26,6 +26,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
+from train.common.cluster import ClusterError, check_cluster
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import (
     InputError,
@@ -60,7 +61,17 @@ def main(argv: list[str] | None = None) -> None:
                         "--cem population=64 iterations=15")  # fmt: skip
     p.add_argument("--cache", default=str(RUNS / "optimal_cache"),
                    help="the optimal agent's plans (default runs/optimal_cache)")  # fmt: skip
+    p.add_argument("--cluster", default=None, metavar="ADDRESS",
+                   help="--envelope --optimal: where the cells' searches run: local (default, or "
+                        "$DASK_SCHEDULER_ADDRESS), serial, tcp://HOST:PORT or a Dask scheduler "
+                        "file")  # fmt: skip
     args = p.parse_args(argv)
+    try:
+        check_cluster(args.cluster)
+    except ClusterError as e:
+        p.error(str(e))
+    if args.cluster is not None and not (args.envelope and args.optimal):
+        p.error("--cluster is an option of --envelope --optimal")
     try:
         cem = parse_cem(args.cem)
     except ValueError as e:
@@ -85,10 +96,10 @@ def main(argv: list[str] | None = None) -> None:
     try:
         if args.envelope:
             evaluate_envelope(runs, out, args.falls_per_cell, args.which, optimal=args.optimal,
-                              **common)  # fmt: skip
+                              cluster=args.cluster, **common)  # fmt: skip
         else:
             evaluate_runs(runs, out, args.scenarios, args.which, gif=not args.no_gif, **common)
-    except InputError as e:
+    except (InputError, ClusterError) as e:
         p.error(str(e))
 
 

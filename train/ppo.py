@@ -48,6 +48,8 @@ import numba
 import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
+from fallenv.progress import Stage
+from train.common.cluster import cores
 from train.common.config import (
     DEFAULT_CONFIG,
     RUNS,
@@ -235,13 +237,6 @@ def main(
     return run
 
 
-def cores() -> int:
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not Linux
-        return os.cpu_count() or 1
-
-
 def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Path) -> list[Path]:
     """``--seeds``: one subprocess per seed (at most ``--jobs`` at once), then pooled.
 
@@ -283,40 +278,42 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
     handlers = {}
     if threading.current_thread() is threading.main_thread():
         handlers = {s: signal.signal(s, forward) for s in (signal.SIGTERM, signal.SIGINT)}
-    try:
-        while pending or active:
-            while pending and len(active) < jobs:
-                seed, run = pending.pop(0)
-                run.mkdir(parents=True, exist_ok=True)
-                log = open(run / "train.log", "a")  # noqa: SIM115 (closed when the run ends)
-                cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
-                # the runs are compared pooled, below; each keeps its periodic evaluation
-                skip = "--no-eval" if args.no_eval else "--no-comparison"
-                cmd += ["--out", str(run), skip, "--config", str(config), "--env", env_id]
-                if args.timesteps is not None:
-                    cmd += ["--timesteps", str(args.timesteps)]
-                cmd += [*args.overrides, f"torch_threads={threads}"]
-                # own session: a terminal's Ctrl-C reaches only this process, which passes it on
-                # once (a second SIGINT could interrupt a run while it saves)
-                proc = subprocess.Popen(
-                    cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
-                )
-                active.append((seed, run, proc, log))
-            time.sleep(0.2)
-            for item in list(active):
-                seed, run, proc, log = item
-                if proc.poll() is not None:
-                    log.close()
-                    active.remove(item)
-                    print(f"seed {seed}: exit {proc.returncode} ({run})", flush=True)
-                    if proc.returncode != 0:
-                        failed.append((seed, proc.returncode))
-    finally:
-        for *_, proc, log in active:
-            proc.wait()
-            log.close()
-        for s, h in handlers.items():
-            signal.signal(s, h)
+    with Stage(f"{len(seeds)} runs", total=len(seeds), unit="run") as bar:
+        try:
+            while pending or active:
+                while pending and len(active) < jobs:
+                    seed, run = pending.pop(0)
+                    run.mkdir(parents=True, exist_ok=True)
+                    log = open(run / "train.log", "a")  # noqa: SIM115 (closed when the run ends)
+                    cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
+                    # the runs are compared pooled, below; each keeps its periodic evaluation
+                    skip = "--no-eval" if args.no_eval else "--no-comparison"
+                    cmd += ["--out", str(run), skip, "--config", str(config), "--env", env_id]
+                    if args.timesteps is not None:
+                        cmd += ["--timesteps", str(args.timesteps)]
+                    cmd += [*args.overrides, f"torch_threads={threads}"]
+                    # own session: a terminal's Ctrl-C reaches only this process, which passes it on
+                    # once (a second SIGINT could interrupt a run while it saves)
+                    proc = subprocess.Popen(
+                        cmd, stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True
+                    )
+                    active.append((seed, run, proc, log))
+                time.sleep(0.2)
+                for item in list(active):
+                    seed, run, proc, log = item
+                    if proc.poll() is not None:
+                        log.close()
+                        active.remove(item)
+                        bar.write(f"seed {seed}: exit {proc.returncode} ({run})")
+                        bar.advance()
+                        if proc.returncode != 0:
+                            failed.append((seed, proc.returncode))
+        finally:
+            for *_, proc, log in active:
+                proc.wait()
+                log.close()
+            for s, h in handlers.items():
+                signal.signal(s, h)
     if stopped:
         print(f"stopped by signal {stopped[0]}; continue each run with --resume", flush=True)
         raise Terminated() if stopped[0] == signal.SIGTERM else KeyboardInterrupt()

@@ -14,6 +14,7 @@ from typing import Any
 
 from agents.ppo import model_files
 from fallenv.envs.registration import spec_of
+from train.common.cluster import Engine
 from train.common.config import DEFAULT_CONFIG, ConfigError, load, read_run_config
 from train.common.metrics import comparisons, summarise
 from train.common.plots import (
@@ -202,11 +203,13 @@ def evaluate_envelope(
     cache: Path | None = None,
     env_id: str | None = None,
     config: Path = DEFAULT_CONFIG,
+    cluster: str | None = None,
 ) -> list[dict]:
     """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
 
     The optimal agent runs only with ``optimal=True``; its plans are cached cell by cell in
     ``cache`` (if given), so an interrupted evaluation resumes and a repeated one is quick.
+    The cells' searches run where ``cluster`` says (``train.common.cluster.Engine``).
     Returns the summary rows (per agent: every cell, then "overall").
     """
     runs = [Path(r) for r in runs]
@@ -241,7 +244,8 @@ def evaluate_envelope(
     for _, falls in cells:  # one cached search per cell: an interrupted search resumes
         cell_falls.append(range(first, first + len(falls)))
         first += len(falls)
-    episodes = play_agents(env, scenarios, policies, searched, cell_falls, labels, cache)
+    episodes = play_agents(env, scenarios, policies, searched, cell_falls, labels, cache,
+                           Engine(cluster))  # fmt: skip
     groups = dict(episodes)
     if len(ppo_names) > 1:  # every run on its own, and pooled
         groups["ppo"] = [e for n in ppo_names for e in episodes[n]]

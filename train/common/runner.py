@@ -16,6 +16,8 @@ import numpy as np
 
 import agents
 from fallenv.envs.single import FallEnv
+from fallenv.progress import Stage
+from train.common.cluster import Engine
 
 
 @dataclass
@@ -148,15 +150,21 @@ def play_agents(
     groups: list[range],
     labels: list[str] | None = None,
     cache: Path | None = None,
+    engine: Engine | None = None,
 ) -> dict[str, list[Episode]]:
     """Every agent's episode on every fall: ``policies`` first, then each agent of ``searched``
     after its search over each group of falls (one search per group, its plans cached in
-    ``cache`` if given), warm-started from what the others played (``warm_starts``)."""
+    ``cache`` if given), warm-started from what the others played (``warm_starts``). The
+    searches run on ``engine`` (``train.common.cluster``) when there are several, else here."""
     labels = labels or [""] * len(scenarios)
 
     def play(name: str, policy: Any) -> list[Episode]:
         start = time.perf_counter()
-        eps = [run_episode(env, policy, s, i, name, labels[i]) for i, s in enumerate(scenarios)]
+        eps = []
+        with Stage(f"{name}: playing", total=len(scenarios), unit="fall") as bar:
+            for i, s in enumerate(scenarios):
+                eps.append(run_episode(env, policy, s, i, name, labels[i]))
+                bar.advance()
         print(f"{name}: {len(scenarios)} falls in {time.perf_counter() - start:.0f} s", flush=True)
         return eps
 
@@ -164,14 +172,29 @@ def play_agents(
     for name, policy in searched:
         warm = warm_starts(episodes, len(scenarios))
         start = time.perf_counter()
-        for g, group in enumerate(groups):
-            policy.prepare(
-                env.config,
-                [env.engine.sample(env.np_random, scenarios[i]) for i in group],
-                cache=cache,
-                warm=[warm[i] for i in group],
-            )
-            print(f"{name}: search {g + 1}/{len(groups)} ({len(group)} falls) done after "
-                  f"{time.perf_counter() - start:.0f} s", flush=True)  # fmt: skip
+        # every group's falls drawn first, in order: the draws do not depend on where the
+        # searches then run
+        falls = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
+        searches = [policy.search_for(env.config, f, cache=cache, warm=[warm[i] for i in g])
+                    for f, g in zip(falls, groups, strict=True)]  # fmt: skip
+        todo = [(g, s) for g, s in enumerate(searches) if s is not None]
+        if len(todo) == 1 or (todo and engine is None):
+            for g, search in todo:  # in this process, a bar on the search's batches
+                desc = f"{name}: search {g + 1}/{len(groups)} ({len(groups[g])} falls)"
+                with Stage(desc, total=getattr(policy, "search_steps", 0), unit="batch") as bar:
+                    policy.store(search, search.run(bar.advance))
+                print(f"{desc} done after {time.perf_counter() - start:.0f} s", flush=True)
+        elif todo:
+            desc = f"{name}: {len(todo)} searches ({sum(len(groups[g]) for g, _ in todo)} falls)"
+            plans = engine.map(_run_search, [s for _, s in todo], desc, unit="search")
+            for (_, search), found in zip(todo, plans, strict=True):
+                policy.store(search, found)
+            print(f"{desc} done on {engine.where()} after {time.perf_counter() - start:.0f} s",
+                  flush=True)  # fmt: skip
         episodes[name] = play(name, policy)
     return episodes
+
+
+def _run_search(search: Any) -> Any:
+    """A task of ``Engine.map``: one search's plans."""
+    return search.run()
