@@ -14,7 +14,13 @@ CASES = [
     EnvCase("ForwardFall-v0", {"mode": "baseline"}),
     EnvCase(
         "ForwardFall-v0",
-        {"v0": (0.0, 1.5), "dynamics": ("paper", "consistent"), "adhesive": (True, False)},
+        {
+            "v0": (0.0, 1.5),
+            "dynamics": ("paper", "consistent"),
+            "adhesive": (True, False),
+            "observe_ground": True,
+            "ground_noise": 0.2,
+        },
     ),  # fmt: skip
     EnvCase("ForwardFall-v1"),
     EnvCase("ForwardFallElbow-v0"),
@@ -22,7 +28,14 @@ CASES = [
     EnvCase("ForwardFallElbow-v0", {"contact": "paper", "surface": "rigid"}),
     EnvCase("ForwardFallElbow-v0", {"actuation": "excitations", "elbow_locked": True}),
     EnvCase(
-        "ForwardFallElbow-v0", {"body": "paper", "strength": "older_female", "delay": 0.03}
+        "ForwardFallElbow-v0",
+        {
+            "body": "paper",
+            "strength": "older_female",
+            "delay": 0.03,
+            "surface": ("rigid", "padded"),
+            "observe_ground": True,
+        },
     ),  # fmt: skip
 ]
 

@@ -295,6 +295,14 @@ ARREST_RATE = Argument(
 ARREST_BODY_RATE = Argument(
     "arrest_body_rate", 0.5, Number(0.0, 10.0), "rad/s, body 1 slower than this is at rest"
 )
+OBSERVE_GROUND = Argument(
+    "observe_ground", False, Flag(),
+    "True: the observation ends with the episode's ground (see Observation Space)",
+)  # fmt: skip
+GROUND_NOISE = Argument(
+    "ground_noise", 0.0, Number(0.0, 1.0),
+    "relative std of a per-episode error in the observed ground's k and b",
+)  # fmt: skip
 RENDERING = (
     Argument("render_mode", None, Choice(("human", "rgb_array"), optional=True), "how to render"),
     Argument("width", 600, Integer(16, 8192), "pixels of a rendered frame"),

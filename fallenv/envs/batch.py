@@ -88,6 +88,7 @@ class FallBatch:
         e = self.engine
         e.start(scenario, self.rows[first], self.params[first])
         e.refresh(self.rows[first], self.params[first], self.obs[first], self.out[first])
+        e.write_ground(scenario, self.obs[first])
         for i in indices:
             self.scenarios[i] = scenario
             self._never_reset.discard(i)

@@ -80,6 +80,7 @@ class FallEnv(gym.Env):
         self.scenario = e.sample(self.np_random, options)
         e.start(self.scenario, self._row, self._params)
         e.refresh(self._row, self._params, self._obs, self._out)
+        e.write_ground(self.scenario, self._obs)
         self._needs_reset = False
         if self.render_mode == "human":
             self.render()

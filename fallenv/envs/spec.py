@@ -33,7 +33,14 @@ from fallenv.envs.arguments import (
 )
 from fallenv.envs.contracts import action_value, action_vector
 from fallenv.envs.info import InfoTable
-from fallenv.envs.observation import Observation, observation_bounds, observations_table
+from fallenv.envs.observation import (
+    GROUND_DAMPING_SCALE,
+    GROUND_OBSERVATIONS,
+    GROUND_STIFFNESS_SCALE,
+    Observation,
+    observation_bounds,
+    observations_table,
+)
 
 if TYPE_CHECKING:
     import inspect
@@ -47,9 +54,15 @@ class FallScenario:
     """One episode's scenario: the values its reset drew. A model's record lists its fields;
     ``options()`` replays it in any environment of the same model (``reset(options=...)``)."""
 
+    observed_ground: tuple[float, ...] = field(default=(), kw_only=True, compare=False)
+    """With ``observe_ground`` and ``ground_noise``: the ground the episode observes (its
+    per-episode error drawn by the reset); empty: the ground as it is. Not a reset option, and
+    not compared: two scenarios are equal when their falls are."""
+
     def options(self) -> dict[str, Any]:
         """The record as reset options."""
-        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                if f.name != "observed_ground"}  # fmt: skip
 
     def describe(self) -> str:
         """The scenario in one line (SI units), for messages."""
@@ -75,13 +88,23 @@ class Engine:
     outputs: ClassVar[type[IntEnum]]
     params_size: ClassVar[int] = 0
     info_table: ClassVar[InfoTable]
+    ground_flag: ClassVar[Observation | None] = None
+    """The model's last ground observation (``observe_ground``), after ``GROUND_OBSERVATIONS``;
+    its value for a scenario: ``ground_flag_value``. A model whose configuration has no
+    ``observe_ground`` argument needs none."""
 
     def __init__(self, config: Config) -> None:
         self.config = config
         self.spec: FallSpec = type(config).spec
         self.row_size = len(self.rows)
         self.out_size = len(self.outputs)
-        self.obs_size = len(self.spec.observations)
+        self.ground_observations: tuple[Observation, ...] = (
+            ground_observations(type(self)) if getattr(config, "observe_ground", False) else ()
+        )
+        """What ``observe_ground`` appends to the model's observation (nothing by default)."""
+        self.model_obs_size = len(self.spec.observations)
+        """Values the model's kernels write; the ground's follow them."""
+        self.obs_size = self.model_obs_size + len(self.ground_observations)
         self.action_size = self.spec.action_size
         """Values of an action: the specification's, unless the configuration changes it."""
         self._drawn = type(config).drawn()
@@ -135,6 +158,26 @@ class Engine:
         """(low, high) drawn for a range argument set to None; None: nothing is drawn."""
         return None
 
+    def ground_flag_value(self, scenario: FallScenario) -> float:
+        """The value of ``ground_flag`` in ``scenario`` (0 or 1)."""
+        raise NotImplementedError
+
+    def ground_values(self, scenario: FallScenario) -> tuple[float, ...]:
+        """The ground observations of ``scenario`` as it is (``GROUND_OBSERVATIONS``, then the
+        model's flag): every model's scenario has ``ground_stiffness`` and ``ground_damping``."""
+        k, b = scenario.ground_stiffness, scenario.ground_damping
+        flag = () if self.ground_flag is None else (self.ground_flag_value(scenario),)
+        return (k / GROUND_STIFFNESS_SCALE, b / GROUND_DAMPING_SCALE, *flag)
+
+    def write_ground(self, scenario: FallScenario, obs: np.ndarray) -> None:
+        """Write the observed ground of ``scenario`` after the model's observation in ``obs``
+        (the step kernels write only the model's part, so it holds for the episode)."""
+        if not self.ground_observations:
+            return
+        values = scenario.observed_ground or self.ground_values(scenario)
+        low, high = observation_bounds(self.ground_observations)
+        obs[self.model_obs_size :] = np.clip(np.asarray(values, np.float32), low, high)
+
     # Generic -----------------------------------------------------------------------------
 
     def sample(
@@ -156,7 +199,16 @@ class Engine:
                 values[a.name] = draw_range(rng, a, bounds, options.get(a.name))
             else:
                 values[a.name] = draw_choice(rng, a, value, options.get(a.name))
-        return self.scenario(values, options)
+        scenario = self.scenario(values, options)
+        noise = getattr(self.config, "ground_noise", 0.0)
+        if self.ground_observations and noise > 0.0:
+            # drawn after everything else: the scenario is the one drawn without the error
+            exact = self.ground_values(scenario)
+            err = 1.0 + noise * rng.standard_normal(len(GROUND_OBSERVATIONS))
+            seen = tuple(max(float(v * e), 0.0) for v, e in zip(exact, err, strict=False))
+            flag = exact[len(GROUND_OBSERVATIONS) :]
+            scenario = dataclasses.replace(scenario, observed_ground=(*seen, *flag))
+        return scenario
 
     def check_action(self, action: object) -> Any:
         """The action of one environment checked and clipped: a float for a one-value action,
@@ -170,8 +222,10 @@ class Engine:
         return spaces.Box(-1.0, 1.0, (self.action_size,), np.float32)
 
     def observation_space(self) -> spaces.Box:
-        """``Box(float32)`` of one environment's observation."""
-        return self.spec.observation_space()
+        """``Box(float32)`` of one environment's observation (the ground's values appended
+        with ``observe_ground``)."""
+        low, high = observation_bounds((*self.spec.observations, *self.ground_observations))
+        return spaces.Box(low, high, dtype=np.float32)
 
     def row_ok(self, row: np.ndarray) -> bool:
         """Whether a row's state stayed finite."""
@@ -192,6 +246,12 @@ class Engine:
     def infos(self, rows: np.ndarray, out: np.ndarray) -> dict[str, np.ndarray]:
         """The info keys of a batch of rows, as arrays."""
         return self.info_table.infos(rows, out, self.body_weight)
+
+
+def ground_observations(engine: type[Engine]) -> tuple[Observation, ...]:
+    """What ``observe_ground=True`` appends for a model: ``GROUND_OBSERVATIONS`` and its flag."""
+    flag = () if engine.ground_flag is None else (engine.ground_flag,)
+    return (*GROUND_OBSERVATIONS, *flag)
 
 
 @dataclass(frozen=True)
@@ -230,8 +290,17 @@ class FallSpec:
 
     def docstring(self) -> str:
         """The class docstring, its tables generated from the specification."""
+        observations = observations_table(self.observations)
+        if any(a.name == "observe_ground" for a in self.config.arguments):
+            observations += (
+                "\n\nWith ``observe_ground=True`` the observation goes on with the episode's "
+                "ground (constant over the episode; with ``ground_noise`` s, k and b as observed "
+                "carry one error each, a factor 1 + s z, z standard normal, drawn at the reset "
+                "after everything else):\n\n"
+                + observations_table(ground_observations(self.engine), len(self.observations))
+            )
         return self.doc.replace("{arguments}", arguments_table(self.arguments)).replace(
-            "{observations}", observations_table(self.observations)
+            "{observations}", observations
         )
 
     def observation_space(self) -> spaces.Box:

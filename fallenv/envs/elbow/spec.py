@@ -22,8 +22,10 @@ from fallenv.envs.arguments import (
     ARREST_RATE,
     CONTROL_DT,
     EFFORT_COST_WEIGHT,
+    GROUND_NOISE,
     IMPACT_PENALTY,
     INITIAL_LEAN_DEG,
+    OBSERVE_GROUND,
     PHYSICS_DT,
     T_MAX,
     V0,
@@ -39,6 +41,7 @@ from fallenv.envs.arguments import (
 )
 from fallenv.envs.elbow import task as tk
 from fallenv.envs.info import InfoTable
+from fallenv.envs.observation import Observation
 from fallenv.envs.single import FallEnv
 from fallenv.envs.spec import Engine, FallScenario, FallSpec
 from fallenv.envs.vector import FallVectorEnv
@@ -118,6 +121,8 @@ ARGUMENTS = (
     ARREST_HOLD,
     ARREST_BODY_RATE,
     replace(ARREST_RATE, doc="rad/s, shoulder and elbow slower than this are at rest"),
+    OBSERVE_GROUND,
+    GROUND_NOISE,
 )  # fmt: skip
 """ForwardFallElbow-v0's arguments, in the constructor's order."""
 
@@ -257,6 +262,11 @@ class ForwardFallElbowEngine(Engine):
         peak=tk.TaskField.PEAK_HAND_FY,
         impact=(tk.TaskField.TRUNK_IMPACT_SPEED, "trunk_impact"),
     )
+    ground_flag = Observation("surface_padded", "1 on the padded surface, 0 on the rigid floor",
+                              "-", 0, 1)  # fmt: skip
+
+    def ground_flag_value(self, scenario: FallScenario) -> float:
+        return float(scenario.surface == "padded")
 
     def __init__(self, config: Config) -> None:
         super().__init__(config)

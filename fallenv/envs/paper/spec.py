@@ -23,8 +23,10 @@ from fallenv.envs.arguments import (
     ARREST_RATE,
     CONTROL_DT,
     EFFORT_COST_WEIGHT,
+    GROUND_NOISE,
     IMPACT_PENALTY,
     INITIAL_LEAN_DEG,
+    OBSERVE_GROUND,
     PHYSICS_DT,
     T_MAX,
     V0,
@@ -39,6 +41,7 @@ from fallenv.envs.arguments import (
     make_config,
 )
 from fallenv.envs.info import InfoTable
+from fallenv.envs.observation import Observation
 from fallenv.envs.paper import task as tk
 from fallenv.envs.single import FallEnv
 from fallenv.envs.spec import Engine, FallScenario, FallSpec
@@ -102,6 +105,8 @@ ARGUMENTS = (
     replace(ARREST_RATE, doc="rad/s, the shoulder slower than this is at rest"),
     Argument("adhesive", True, Choices((True, False)),
              "(23) as printed: F_y may pull; False clips F_y at zero"),
+    OBSERVE_GROUND,
+    GROUND_NOISE,
 )  # fmt: skip
 """ForwardFall-v0's arguments, in the constructor's order."""
 
@@ -222,6 +227,8 @@ class ForwardFallEngine(Engine):
         impact=(tk.TaskField.TRUNK_IMPACT_SPEED, "trunk_impact"),
         aliases={"reward_torque": "reward_effort"},
     )
+    ground_flag = Observation("ground_adhesive", "1 if the ground may pull (adhesive), else 0",
+                              "-", 0, 1)  # fmt: skip
 
     def __init__(self, config: Config) -> None:
         super().__init__(config)
@@ -231,6 +238,9 @@ class ForwardFallEngine(Engine):
         self.body_weight = BODY.weight
         self.label = f"ForwardFall ({config.mode} mode)"
         self._lean = math.radians(config.initial_lean_deg) if config.mode == "action" else 0.0
+
+    def ground_flag_value(self, scenario: FallScenario) -> float:
+        return float(scenario.adhesive)
 
     def default_range(self, name: str) -> tuple[float, float] | None:
         # arm_angle_deg=None: the figures' arm angle (phi0 or it sets the arm)
