@@ -180,14 +180,19 @@ def episode_returns(
         batch.start(range(s * n_c, (s + 1) * n_c), scenario)
     flat = knots.reshape(n_s * n_c, n_k, -1)
     total = np.zeros(n_s * n_c)
-    done = np.zeros(n_s * n_c, dtype=bool)
+    running = np.arange(n_s * n_c)  # the candidates still falling, as the batch's rows
     for k in range(config.max_episode_steps):
         batch.step(_actions_at(flat, knot_times, k * config.control_dt))
         out = batch.out
-        total += np.where(done, 0.0, out[:, Out.REWARD])
-        done |= flag(out[:, Out.TERMINATED]) | flag(out[:, Out.TRUNCATED])
-        if done.all():
+        total[running] += out[:, Out.REWARD]
+        ended = flag(out[:, Out.TERMINATED]) | flag(out[:, Out.TRUNCATED])
+        if ended.all():
             break
+        if ended.any():
+            # Candidates whose fall has ended are stepped no more (they were 60 % of a
+            # search's row-steps); the others go on in a batch of their own, each row as before.
+            keep = ~ended
+            batch, flat, running = batch.subset(keep), flat[keep], running[keep]
     return total.reshape(n_s, n_c)
 
 

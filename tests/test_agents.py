@@ -138,3 +138,55 @@ def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence():
     policy._plans[policy._key(scenario)] = plan
     played, _ = _play(env, policy.act, options, on_reset=policy.reset)
     assert played == plan.episode_return
+
+
+def _returns_stepping_every_row(config, scenarios, knots, knot_times):
+    """The search's returns as computed before candidates were dropped when their fall ended:
+    every row stepped to the end of the longest episode, rewards after the end ignored."""
+    from agents.optimal import FallBatch, _actions_at, _outputs
+    from fallenv.core.rows import flag
+
+    n_s, n_c, n_k = knots.shape[:3]
+    out_fields = _outputs(config)
+    batch = FallBatch(config, n_s * n_c)
+    for s, scenario in enumerate(scenarios):
+        batch.start(range(s * n_c, (s + 1) * n_c), scenario)
+    flat = knots.reshape(n_s * n_c, n_k, -1)
+    total, done = np.zeros(n_s * n_c), np.zeros(n_s * n_c, dtype=bool)
+    for k in range(config.max_episode_steps):
+        batch.step(_actions_at(flat, knot_times, k * config.control_dt))
+        total += np.where(done, 0.0, batch.out[:, out_fields.REWARD])
+        done |= flag(batch.out[:, out_fields.TERMINATED]) | flag(batch.out[:, out_fields.TRUNCATED])
+        if done.all():
+            break
+    return total.reshape(n_s, n_c)
+
+
+def test_dropping_ended_candidates_changes_no_return():
+    from agents.optimal import episode_returns
+
+    config = EnvConfig.from_kwargs(max_torque=150.0)
+    scenarios = [Scenario(v0=0.2), Scenario(v0=0.9, ground_damping=900.0)]
+    knot_times = np.linspace(0.0, 1.5, 8)
+    knots = np.random.default_rng(3).uniform(-1.0, 1.0, (2, 12, 8)).astype(np.float32) * 1.0
+    fast = episode_returns(config, scenarios, knots.astype(np.float64), knot_times)
+    slow = _returns_stepping_every_row(config, scenarios, knots.astype(np.float64), knot_times)
+    assert np.array_equal(fast, slow)  # bit for bit: each row is stepped on its own
+
+
+def test_a_batch_subset_steps_its_rows_as_the_whole_batch_does():
+    from fallenv.envs.batch import FallBatch
+
+    config = EnvConfig.from_kwargs(v0=(0.0, 1.0))
+    whole = FallBatch(config, 5)
+    whole.seed(11)
+    for i in range(5):
+        whole.reset_one(i)
+    part = whole.subset(np.array([True, False, True, False, True]))
+    actions = np.linspace(-1.0, 1.0, 5)[:, None].astype(np.float32)
+    for _ in range(40):
+        whole.step(actions)
+        part.step(actions[[0, 2, 4]])
+    assert np.array_equal(part.rows, whole.rows[[0, 2, 4]], equal_nan=True)  # NaN: not yet
+    assert np.array_equal(part.obs, whole.obs[[0, 2, 4]])
+    assert part.scenarios == [whole.scenarios[i] for i in (0, 2, 4)]

@@ -7,6 +7,7 @@ batch holds no autoreset policy of its own (the front ends decide).
 
 from __future__ import annotations
 
+import copy
 import threading
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
@@ -95,6 +96,20 @@ class FallBatch:
             if i != first:
                 self.rows[i], self.params[i] = self.rows[first], self.params[first]
                 self.obs[i], self.out[i] = self.obs[first], self.out[first]
+
+    def subset(self, keep: np.ndarray) -> FallBatch:
+        """Environments ``keep`` (indices, or a mask) as a batch of their own, their states
+        copied and the engine shared: it steps them exactly as this batch would (each row is
+        stepped on its own), for less work once the others are done."""
+        idx = np.flatnonzero(keep) if np.asarray(keep).dtype == bool else np.asarray(keep, int)
+        new = copy.copy(self)
+        new.num_envs = len(idx)
+        new.rows, new.params = self.rows[idx].copy(), self.params[idx].copy()
+        new.obs, new.out = self.obs[idx].copy(), self.out[idx].copy()
+        new.rngs = [self.rngs[i] for i in idx]
+        new.scenarios = [self.scenarios[i] for i in idx]
+        new._never_reset = {j for j, i in enumerate(idx) if i in self._never_reset}
+        return new
 
     def scenario(self, i: int) -> FallScenario:
         """The scenario environment i is running."""
