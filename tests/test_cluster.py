@@ -35,8 +35,10 @@ def _same(a, b):
 def test_a_two_worker_cluster_finds_the_serial_plans_bit_for_bit(tmp_path):
     agent, searches = _searches(tmp_path)
     serial = cluster.Engine("serial").map(_run_search, searches, "serial")
-    local = cluster.Engine("local").map(_run_search, searches, "local")
+    seen = {}
+    local = cluster.Engine("local").map(_run_search, searches, "local", done=seen.__setitem__)
     _same(serial, local)
+    assert sorted(seen) == [0, 1, 2] and all(seen[i] is local[i] for i in seen)  # as they end
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                       dashboard_address=None) as started:  # fmt: skip
         remote = cluster.Engine(started.scheduler_address).map(_run_search, searches, "remote")

@@ -88,17 +88,25 @@ class Engine:
         return "local" if self.cluster in (None, "local") else self.cluster
 
     def map(
-        self, fn: Callable[[T], R], items: Sequence[T], desc: str, unit: str = "task"
+        self,
+        fn: Callable[[T], R],
+        items: Sequence[T],
+        desc: str,
+        unit: str = "task",
+        done: Callable[[int, R], None] | None = None,
     ) -> list[R]:
         """``[fn(item) for item in items]``, the tasks spread over the engine's workers, with a
-        progress bar on the tasks done (and one line at the end)."""
+        progress bar on the tasks done; ``done(i, result)`` is called here as each task ends
+        (to keep its result at once: an interrupted map loses only the tasks still running)."""
         items = list(items)
         where = self.where()
+        done = done or (lambda i, r: None)
         if len(items) <= 1 or where == "serial":
             results = []
             with Stage(desc, total=len(items), unit=unit) as bar:
-                for item in items:
+                for i, item in enumerate(items):
                     results.append(fn(item))
+                    done(i, results[-1])
                     bar.advance()
             return results
         from distributed import Client, LocalCluster, as_completed
@@ -124,7 +132,9 @@ class Engine:
             results: list[Any] = [None] * len(items)
             with Stage(f"{desc} on {where}", total=len(items), unit=unit) as bar:
                 for future in as_completed(futures):
-                    results[index[future.key]] = future.result()
+                    i = index[future.key]
+                    results[i] = future.result()
+                    done(i, results[i])
                     bar.advance()
             return results
         finally:

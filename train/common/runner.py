@@ -4,6 +4,7 @@ run, and the agents with a search (``optimal``) last, warm-started from what the
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Sequence
@@ -186,13 +187,18 @@ def play_agents(
                 print(f"{desc} done after {time.perf_counter() - start:.0f} s", flush=True)
         elif todo:
             desc = f"{name}: {len(todo)} searches ({sum(len(groups[g]) for g, _ in todo)} falls)"
-            plans = engine.map(_run_search, [s for _, s in todo], desc, unit="search")
-            for (_, search), found in zip(todo, plans, strict=True):
-                policy.store(search, found)
+            pending = [s for _, s in todo]
+            keep = functools.partial(_keep_plans, policy, pending)  # each as its search ends
+            engine.map(_run_search, pending, desc, unit="search", done=keep)
             print(f"{desc} done on {engine.where()} after {time.perf_counter() - start:.0f} s",
                   flush=True)  # fmt: skip
         episodes[name] = play(name, policy)
     return episodes
+
+
+def _keep_plans(policy: Any, searches: list, i: int, plans: Any) -> None:
+    """``Engine.map``'s ``done``: store search i's plans (and write its cache file) at once."""
+    policy.store(searches[i], plans)
 
 
 def _run_search(search: Any) -> Any:
