@@ -38,13 +38,26 @@ def _touchdown_step(plan: np.ndarray) -> int:
 
 
 def test_a_suffix_equal_to_the_prefix_is_the_plan_itself():
-    plans = _plans(3)
+    from agents.optimal import _warm_start
+
+    arrests = as_played(_warm_start(CONFIG, SCENARIOS[2], step_times(CONFIG), 13.5, 4.0))
+    plans = np.concatenate([_plans(3), arrests[None]])  # random plans fall; the profile arrests
     ep = blind_bound.shared_prefix_episodes(
         CONFIG, SCENARIOS, plans, np.repeat(plans[:, None], len(SCENARIOS), axis=1)
     )
     expected = episode_returns(CONFIG, SCENARIOS, np.repeat(plans[None], len(SCENARIOS), 0),
                                step_times(CONFIG))  # fmt: skip
     np.testing.assert_array_equal(ep.cost, -expected.T)
+    env = ForwardFallEnv(**blind_bound.ENV_KWARGS)  # and the arrests, played one by one
+    for c, plan in enumerate(plans):
+        for g, scenario in enumerate(SCENARIOS):
+            env.reset(options=scenario.options())
+            for a in plan:
+                *_, terminated, truncated, info = env.step(np.array([a], dtype=np.float32))
+                if terminated or truncated:
+                    break
+            assert ep.arrested[c, g] == info["arrested"], (c, g)
+    assert ep.arrested.any() and not ep.arrested.all()  # both kinds of episode are checked
 
 
 def test_the_prefix_rules_until_the_step_after_touchdown_and_the_suffix_after():

@@ -85,20 +85,23 @@ def shared_prefix_episodes(
             batch.start(c * n_g + g, scenario)
     pre = np.repeat(prefix, n_g, axis=0)
     suf = suffix.reshape(n_c * n_g, -1)
-    touched = np.zeros(n_c * n_g, dtype=bool)
     total = np.zeros(n_c * n_g)
     arrested = np.zeros(n_c * n_g, dtype=bool)
-    done = np.zeros(n_c * n_g, dtype=bool)
+    running = np.arange(n_c * n_g)  # the episodes not yet ended, as the batch's rows
+    touched = np.zeros(n_c * n_g, dtype=bool)  # of the running rows
     for n in range(config.max_episode_steps):
         batch.step(np.where(touched, suf[:, n], pre[:, n]))
         out = batch.out
-        total += np.where(done, 0.0, out[:, Out.REWARD])
-        ended = ~done & (flag(out[:, Out.TERMINATED]) | flag(out[:, Out.TRUNCATED]))
-        arrested |= ended & flag(batch.rows[:, TaskField.ARRESTED])
-        done |= ended
+        total[running] += out[:, Out.REWARD]
+        ended = flag(out[:, Out.TERMINATED]) | flag(out[:, Out.TRUNCATED])
+        arrested[running[ended]] = flag(batch.rows[ended, TaskField.ARRESTED])
         touched |= batch.obs[:, CONTACT] > 0.5
-        if done.all():
+        if ended.all():
             break
+        if ended.any():  # an ended episode is stepped no more (as in agents.optimal's search)
+            keep = ~ended
+            batch, pre, suf = batch.subset(keep), pre[keep], suf[keep]
+            touched, running = touched[keep], running[keep]
     return Episodes(-total.reshape(n_c, n_g), arrested.reshape(n_c, n_g))
 
 
