@@ -114,7 +114,7 @@ def _cached_plans(path: Path, n: int) -> list[Plan] | None:
 
 @dataclass(frozen=True)
 class Search:
-    """One batch search still to run (``OptimalAgent.search_for``): what ``optimise`` takes,
+    """One batch search still to run (``OptimalPolicy.search_for``): what ``optimise`` takes,
     and the cache file its plans go to. It pickles, so it can run in another process or on
     another machine (``train.common.cluster``)."""
 

@@ -103,6 +103,7 @@ class Engine:
         )
         """What ``observe_ground`` appends to the model's observation (nothing by default)."""
         self.model_obs_size = len(self.spec.observations)
+        self._obs_bounds = observation_bounds((*self.spec.observations, *self.ground_observations))
         """Values the model's kernels write; the ground's follow them."""
         self.obs_size = self.model_obs_size + len(self.ground_observations)
         self.action_size = self.spec.action_size
@@ -175,7 +176,7 @@ class Engine:
         if not self.ground_observations:
             return
         values = scenario.observed_ground or self.ground_values(scenario)
-        low, high = observation_bounds(self.ground_observations)
+        low, high = (b[self.model_obs_size :] for b in self._obs_bounds)
         obs[self.model_obs_size :] = np.clip(np.asarray(values, np.float32), low, high)
 
     # Generic -----------------------------------------------------------------------------
@@ -203,11 +204,10 @@ class Engine:
         noise = getattr(self.config, "ground_noise", 0.0)
         if self.ground_observations and noise > 0.0:
             # drawn after everything else: the scenario is the one drawn without the error
-            exact = self.ground_values(scenario)
-            err = 1.0 + noise * rng.standard_normal(len(GROUND_OBSERVATIONS))
-            seen = tuple(max(float(v * e), 0.0) for v, e in zip(exact, err, strict=False))
-            flag = exact[len(GROUND_OBSERVATIONS) :]
-            scenario = dataclasses.replace(scenario, observed_ground=(*seen, *flag))
+            exact, n = self.ground_values(scenario), len(GROUND_OBSERVATIONS)  # k, b; the flag
+            err = 1.0 + noise * rng.standard_normal(n)
+            seen = tuple(max(float(v * e), 0.0) for v, e in zip(exact[:n], err, strict=True))
+            scenario = dataclasses.replace(scenario, observed_ground=(*seen, *exact[n:]))
         return scenario
 
     def check_action(self, action: object) -> Any:
@@ -224,7 +224,7 @@ class Engine:
     def observation_space(self) -> spaces.Box:
         """``Box(float32)`` of one environment's observation (the ground's values appended
         with ``observe_ground``)."""
-        low, high = observation_bounds((*self.spec.observations, *self.ground_observations))
+        low, high = self._obs_bounds
         return spaces.Box(low, high, dtype=np.float32)
 
     def row_ok(self, row: np.ndarray) -> bool:
