@@ -46,9 +46,11 @@ from train.common.run_files import atomic_write
 class CEMConfig:
     """Settings of the search (its cost per fall: the README's "Learning fall arrest").
 
-    Against 16 knots, 64 candidates and 15 iterations these settings raise the mean return on
-    12 training scenarios from -8.40 to -7.45 (fewer trunk impacts) and the median from -6.42
-    to -6.25.
+    The defaults spend most of the search in the second stage, whose weighted refits move a
+    plan further per environment step: against the settings before 0.3 (40 knot iterations, 10
+    of the second stage, its elite averaged equally; ``LEGACY``) they play 3.1 times fewer
+    environment steps per fall for an optimum within 0.5 % of theirs (``python
+    train/search_cost.py``; the numbers: the README's "The optimum's cost").
     """
 
     n_knots: int = 31
@@ -57,8 +59,8 @@ class CEMConfig:
     """s, time of the last knot; the action is held after it."""
     population: int = 128
     """candidate histories per scenario and iteration."""
-    iterations: int = 40
-    """CEM iterations."""
+    iterations: int = 5
+    """CEM iterations (enough to choose the basin; the second stage does the rest)."""
     elite_fraction: float = 0.125
     """share of the population the Gaussian is refitted to."""
     init_std: float = 0.3
@@ -69,10 +71,14 @@ class CEMConfig:
     """seed of the sampling."""
     fine_population: int = 64
     """candidates per scenario and iteration of the second, per-control-step stage."""
-    fine_iterations: int = 10
+    fine_iterations: int = 20
     """iterations of the second stage (0: none)."""
     fine_std: float = 0.05
     """standard deviation of its smooth perturbations (31 knots, interpolated) at the start."""
+    fine_weights: str = "log"
+    """how the second stage refits its mean and spread to the elite: "log", weights falling with
+    the logarithm of the rank as in CMA-ES (Hansen 2016, arXiv:1604.00772, eq. 49); "equal",
+    the elite's plain mean and spread (the search before 0.3)."""
 
     def __post_init__(self) -> None:
         """Every setting in its range, before any search (a NaN init_std failed mid-search and
@@ -95,6 +101,24 @@ class CEMConfig:
             if not (math.isfinite(value) and value > 0.0 and (high is None or value <= high)):
                 top = "" if high is None else f" and <= {high:g}"
                 raise ValueError(f"cem {name} must be finite, > 0{top}, got {value!r}")
+        if self.fine_weights not in FINE_WEIGHTS:
+            allowed = ", ".join(FINE_WEIGHTS)
+            raise ValueError(
+                f"cem fine_weights must be one of {allowed}, got {self.fine_weights!r}"
+            )
+
+
+FINE_WEIGHTS = ("log", "equal")
+LEGACY = {"iterations": 40, "fine_iterations": 10, "fine_weights": "equal"}
+"""The settings before 0.3 (with the other defaults): ``CEMConfig(**LEGACY)``."""
+
+
+def elite_weights(n_elite: int, kind: str) -> np.ndarray:
+    """Recombination weights of the ``n_elite`` best candidates, best first, summing to 1."""
+    if kind == "equal":
+        return np.full(n_elite, 1.0 / n_elite)
+    w = np.log(n_elite + 0.5) - np.log(np.arange(1, n_elite + 1))
+    return w / w.sum()
 
 
 def _cached_plans(path: Path, n: int) -> list[Plan] | None:
@@ -105,11 +129,12 @@ def _cached_plans(path: Path, n: int) -> list[Plan] | None:
     try:
         with np.load(path, allow_pickle=False) as data:
             knots, times, returns = data["knots"], data["knot_times"], data["returns"]
+            steps = data["steps"] if "steps" in data else np.zeros(len(returns), np.int64)
     except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
     if len(knots) != n or len(returns) != n:
         return None
-    return [Plan(k, times, float(r)) for k, r in zip(knots, returns, strict=True)]
+    return [Plan(k, times, float(r), int(n)) for k, r, n in zip(knots, returns, steps, strict=True)]
 
 
 @dataclass(frozen=True)
@@ -139,6 +164,8 @@ class Plan:
     """s, times of the knots."""
     episode_return: float
     """return of the plan (higher is better)."""
+    steps: int = 0
+    """environment steps the search played for this fall (its cost; 0 if not known)."""
 
     def action(self, t: float) -> np.ndarray:
         """The A values of the action at time t (s)."""
@@ -170,9 +197,11 @@ def episode_returns(
     scenarios: Sequence[FallScenario],
     knots: np.ndarray,
     knot_times: np.ndarray,
+    steps: np.ndarray | None = None,
 ) -> np.ndarray:
     """Returns of candidate histories: ``knots[s, j]`` is candidate j of scenario s, its
-    actions at the knot times, (n_knots,) or (n_knots, A)."""
+    actions at the knot times, (n_knots,) or (n_knots, A). ``steps[s]`` (if given) gains the
+    environment steps played for scenario s."""
     n_s, n_c, n_k = knots.shape[:3]
     Out = _outputs(config)
     batch = FallBatch(config, n_s * n_c)
@@ -181,8 +210,10 @@ def episode_returns(
     flat = knots.reshape(n_s * n_c, n_k, -1)
     total = np.zeros(n_s * n_c)
     running = np.arange(n_s * n_c)  # the candidates still falling, as the batch's rows
+    length = np.zeros(n_s * n_c, dtype=np.int64)
     for k in range(config.max_episode_steps):
         batch.step(_actions_at(flat, knot_times, k * config.control_dt))
+        length[running] += 1
         out = batch.out
         total[running] += out[:, Out.REWARD]
         ended = flag(out[:, Out.TERMINATED]) | flag(out[:, Out.TRUNCATED])
@@ -193,6 +224,8 @@ def episode_returns(
             # search's row-steps); the others go on in a batch of their own, each row as before.
             keep = ~ended
             batch, flat, running = batch.subset(keep), flat[keep], running[keep]
+    if steps is not None:
+        steps += length.reshape(n_s, n_c).sum(axis=1)
     return total.reshape(n_s, n_c)
 
 
@@ -297,7 +330,8 @@ def optimise(
         ]
     )
     tick = progress or (lambda n: None)
-    start_returns = episode_returns(config, scenarios, starts, knot_times)
+    spent = np.zeros(n_s, dtype=np.int64)
+    start_returns = episode_returns(config, scenarios, starts, knot_times, spent)
     tick(1)
     mean = starts[np.arange(n_s), np.argmax(start_returns, axis=1)]
     std = np.full_like(mean, cem.init_std)
@@ -308,15 +342,16 @@ def optimise(
         cand = mean[:, None] + std[:, None] * z
         cand[:, 0] = best  # the best so far is always among the candidates
         cand = as_played(cand)
-        order = _keep_best(cand, episode_returns(config, scenarios, cand, knot_times), best,
-                           best_return)  # fmt: skip
+        returns = episode_returns(config, scenarios, cand, knot_times, spent)
+        order = _keep_best(cand, returns, best, best_return)
         elite = np.take_along_axis(cand, _along(order[:, :n_elite], cand), axis=1)
         mean = elite.mean(axis=1)
         std = np.maximum(elite.std(axis=1), cem.min_std)
         tick(1)
     if cem.fine_iterations <= 0:
-        return [Plan(best[s], knot_times, float(best_return[s])) for s in range(n_s)]
-    return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans, tick)
+        return [Plan(best[s], knot_times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
+    return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans, tick,
+                   spent)  # fmt: skip
 
 
 def search_steps(cem: CEMConfig) -> int:
@@ -363,6 +398,7 @@ def _refine(
     best_return: np.ndarray,
     warm_plans: list[list[np.ndarray]],
     tick: Callable[[int], None],
+    spent: np.ndarray,
 ) -> list[Plan]:
     """The second stage: CEM on one action per control step around the best plan so far.
 
@@ -377,26 +413,32 @@ def _refine(
     shape = best.shape[2:]
     for s, plans in enumerate(warm_plans):
         if plans:
-            returns = episode_returns(config, [scenarios[s]], np.stack(plans)[None], times)[0]
+            returns = episode_returns(config, [scenarios[s]], np.stack(plans)[None], times,
+                                      spent[s : s + 1])[0]  # fmt: skip
             j = int(np.argmax(returns))
             if returns[j] > best_return[s]:
                 best[s], best_return[s] = plans[j], returns[j]
     noise_times = np.linspace(0.0, times[-1], cem.n_knots)
     mean = best.copy()
     std = np.full((n_s, cem.n_knots, *shape), cem.fine_std)
+    w = elite_weights(n_elite, cem.fine_weights)
     for _ in range(cem.fine_iterations):
         z = rng.standard_normal((n_s, n_c, cem.n_knots, *shape)) * std[:, None]
         noise = np.stack([[_interp(times, noise_times, zz) for zz in zs] for zs in z])
         cand = as_played(mean[:, None] + noise)
         cand[:, 0] = best
-        order = _keep_best(cand, episode_returns(config, scenarios, cand, times), best,
-                           best_return)  # fmt: skip
+        returns = episode_returns(config, scenarios, cand, times, spent)
+        order = _keep_best(cand, returns, best, best_return)
         elite = np.take_along_axis(cand, _along(order[:, :n_elite], cand), axis=1)
-        mean = elite.mean(axis=1)
         elite_z = np.take_along_axis(z, _along(order[:, :n_elite], z), axis=1)
-        std = np.maximum(elite_z.std(axis=1), 0.1 * cem.fine_std)
+        if cem.fine_weights == "equal":  # as before 0.3, to the bit
+            mean, spread = elite.mean(axis=1), elite_z.std(axis=1)
+        else:  # the spread about zero, the perturbations' own centre
+            wr = _along(w[None], elite)
+            mean, spread = (wr * elite).sum(axis=1), np.sqrt((wr * elite_z**2).sum(axis=1))
+        std = np.maximum(spread, 0.1 * cem.fine_std)
         tick(1)
-    return [Plan(best[s], times, float(best_return[s])) for s in range(n_s)]
+    return [Plan(best[s], times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
 
 
 class OptimalPolicy:
@@ -492,6 +534,7 @@ class OptimalPolicy:
                 "knots": np.stack([p.knots for p in plans]),
                 "knot_times": plans[0].knot_times,
                 "returns": np.array([p.episode_return for p in plans]),
+                "steps": np.array([p.steps for p in plans], dtype=np.int64),
             }
             atomic_write(search.path, lambda tmp: np.savez(tmp, **arrays))
         for s, plan in zip(search.scenarios, plans, strict=True):

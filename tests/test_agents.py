@@ -8,11 +8,11 @@ import pytest
 
 import agents
 import fallenv  # noqa: F401
-from agents.optimal import CEMConfig, optimise
+from agents.optimal import WARM_STARTS, CEMConfig, optimise
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 
-SMALL_CEM = {"population": 16, "iterations": 2, "n_knots": 8}
+SMALL_CEM = {"population": 16, "iterations": 2, "n_knots": 8, "fine_iterations": 10}
 TEST_KWARGS = {"optimal": SMALL_CEM}
 """Arguments that keep an agent's test cheap; every other agent is built with none."""
 
@@ -131,13 +131,46 @@ def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence():
 
     warm_return, warm_actions = _play(env, feedback, options)
     scenario = config.engine().sample(np.random.default_rng(0))
-    cem = CEMConfig(**SMALL_CEM, fine_population=8, fine_iterations=2)
+    cem = CEMConfig(**{**SMALL_CEM, "fine_population": 8, "fine_iterations": 2})
     plan = optimise(config, [scenario], cem, warm=[[warm_actions]])[0]
     assert plan.episode_return >= warm_return - 1e-12
     policy = agents.make("optimal", cem=cem)
     policy._plans[policy._key(scenario)] = plan
     played, _ = _play(env, policy.act, options, on_reset=policy.reset)
     assert played == plan.episode_return
+
+
+def test_a_plans_steps_are_the_environment_steps_its_search_played(monkeypatch):
+    """``Plan.steps`` (the search's cost per fall) adds up to the rows the batches stepped,
+    counted at the batch itself."""
+    from fallenv.envs.batch import FallBatch
+
+    stepped = [0]
+    step = FallBatch.step
+
+    def counting(self, actions):
+        stepped[0] += len(actions)
+        return step(self, actions)
+
+    monkeypatch.setattr(FallBatch, "step", counting)
+    config = EnvConfig.from_kwargs(max_torque=150.0)
+    cem = CEMConfig(**{**SMALL_CEM, "fine_population": 8, "fine_iterations": 2})
+    for scenarios in ([Scenario(v0=0.4)], [Scenario(v0=0.1), Scenario(v0=0.9)]):
+        stepped[0] = 0
+        plans = optimise(config, scenarios, cem, warm=[[[0.2] * 40]] * len(scenarios))
+        assert sum(p.steps for p in plans) == stepped[0]
+        # at least one step per episode: the warm starts, then every iteration's candidates
+        episodes = len(WARM_STARTS) + cem.population * cem.iterations
+        assert all(p.steps > episodes + cem.fine_population * cem.fine_iterations for p in plans)
+
+
+@pytest.mark.parametrize("n", [2, 8, 16])
+def test_elite_weights_fall_with_rank_and_sum_to_one(n):
+    from agents.optimal import elite_weights
+
+    w = elite_weights(n, "log")
+    assert np.isclose(w.sum(), 1.0) and np.all(w > 0) and np.all(np.diff(w) < 0)
+    assert np.array_equal(elite_weights(n, "equal"), np.full(n, 1.0 / n))
 
 
 def _returns_stepping_every_row(config, scenarios, knots, knot_times):

@@ -84,7 +84,8 @@ def test_sb3_env_method_and_set_attr_refuse_a_subset_of_environments():
     [({"init_std": float("nan")}, "init_std must be finite"),
      ({"elite_fraction": 5.0}, "elite_fraction must be finite, > 0 and <= 1"),
      ({"population": 1}, "population must be >= 2"), ({"population": True}, "an integer"),
-     ({"fine_iterations": -1}, "fine_iterations must be >= 0")],
+     ({"fine_iterations": -1}, "fine_iterations must be >= 0"),
+     ({"fine_weights": "median"}, "fine_weights must be one of log, equal")],
 )  # fmt: skip
 def test_a_search_setting_out_of_range_is_refused_before_any_search(setting, match):
     from agents.optimal import CEMConfig

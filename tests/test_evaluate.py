@@ -296,9 +296,11 @@ def test_cem_settings_from_the_command_line():
     from train.common.evaluation import parse_cem
 
     assert parse_cem([]) is None
-    cem = parse_cem(["population=64", "iterations=15", "fine_std=0.1"])
+    cem = parse_cem(["population=64", "iterations=15", "fine_std=0.1", "fine_weights=equal"])
     assert (cem.population, cem.iterations, cem.fine_std) == (64, 15, 0.1)
+    assert cem.fine_weights == "equal"
     for bad, match in ((["pop=3"], "KEY=VALUE"), (["population=x"], "population must be int"),
-                       (["population=1"], "out of range")):  # fmt: skip
+                       (["population=1"], "out of range"),
+                       (["fine_weights=mean"], "fine_weights must be one of")):  # fmt: skip
         with pytest.raises(ValueError, match=match):
             parse_cem(bad)

@@ -10,6 +10,9 @@ import yaml
 
 pytest.importorskip("stable_baselines3")
 
+import torch  # noqa: E402
+from stable_baselines3 import PPO  # noqa: E402
+
 from fallenv.envs import ForwardFallEnv
 from train import ppo
 from train.common import config as tc
@@ -93,6 +96,19 @@ def test_multi_seed_runs_each_seed_in_its_folder(tmp_path, monkeypatch):
     # a second launch refuses to overwrite them, before starting anything
     with pytest.raises(SystemExit, match="already hold runs"):
         ppo.main(["--seeds", "0-1", "--runs-dir", str(tmp_path), "--no-eval", *TINY])
+
+    # the same seeds as tasks of a two-worker Dask cluster: the same models, bit for bit
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as started:  # fmt: skip
+        remote = ppo.main(["--seeds", "0-1", "--runs-dir", str(tmp_path / "cluster"),
+                           "--no-eval", "--threads", "1", "--cluster", started.scheduler_address,
+                           *TINY])  # fmt: skip
+    for run, there in zip(runs, remote, strict=True):
+        assert "threads: torch 1, numba 1" in (there / "train.log").read_text()
+        here_params = PPO.load(run / "model.zip", device="cpu").policy.state_dict()
+        there_params = PPO.load(there / "model.zip", device="cpu").policy.state_dict()
+        assert all(torch.equal(here_params[k], there_params[k]) for k in here_params)
 
 
 def test_multi_seed_checks_the_config_before_starting(tmp_path, capsys):

@@ -184,7 +184,9 @@ def test_short_run_and_its_evaluation(tmp_path):
         [run],
         out=out,
         n_scenarios=3,
-        agent_kwargs={"optimal": {"cem": CEMConfig(population=8, iterations=1)}},
+        agent_kwargs={
+            "optimal": {"cem": CEMConfig(population=8, iterations=1, fine_iterations=10)}
+        },
     )
     names = [r["agent"] for r in rows]
     for name in ("passive", "exponential", "optimal", "ppo", "baseline_prescribed"):
@@ -345,7 +347,9 @@ def test_resume_refuses_what_it_would_ignore(tiny_run, capsys, extra):
 def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, monkeypatch):
     import agents.optimal
 
-    kwargs = {"optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8)}}
+    kwargs = {
+        "optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8, fine_iterations=10)}
+    }
 
     def envelope(name: str, cache: str, **kw) -> list[dict]:
         return evaluation.evaluate_envelope([tiny_run], out=tmp_path / name, falls_per_cell=1,

@@ -49,7 +49,9 @@ from train.common.scenarios import GROUNDS, draw_ground
 
 ENV_KWARGS = {"mode": "action", "impact_penalty_per_speed": 4.0, "max_torque": 150.0}
 """ForwardFall-v1's task with the envelope's 150 N m (the envelope evaluation's)."""
-OPTIMUM = CEMConfig(population=64, iterations=15, fine_population=32, fine_iterations=6)
+OPTIMUM = CEMConfig(
+    population=64, iterations=15, fine_population=32, fine_iterations=6, fine_weights="equal"
+)
 """The reduced search of the README's envelope evaluation (the arrestable shares come from it)."""
 SEED = 20261213
 """Seed of the grounds drawn and of the search."""

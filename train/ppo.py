@@ -49,7 +49,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from fallenv.progress import Stage
-from train.common.cluster import cores
+from train.common.cluster import ClusterError, Engine, check_cluster, cores
 from train.common.config import (
     DEFAULT_CONFIG,
     RUNS,
@@ -60,7 +60,7 @@ from train.common.config import (
 )
 from train.common.evaluation import evaluate_runs
 from train.common.run_files import RunFileError, RunLock, foreign_files, read_model
-from train.common.seeds import MAX_SEED, parse_seeds
+from train.common.seeds import MAX_SEED, SeedRun, parse_seeds, train_on_worker
 from train.common.training import Terminated, build, prepare_run, resume_files, train
 
 
@@ -79,6 +79,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--runs-dir", default=None, help="where run folders go (default runs/)")
     p.add_argument("--resume", default=None, metavar="RUN", help="continue the run in RUN")
     p.add_argument("--jobs", type=int, default=None, help="--seeds: runs at once (default cores)")
+    p.add_argument("--threads", type=int, default=None,
+                   help="--seeds: torch and numba threads of each run (default: the cores "
+                        "shared out over the runs at once)")  # fmt: skip
+    p.add_argument(
+        "--cluster", default=None, metavar="ADDRESS",
+        help="--seeds: run each seed as a task of a Dask cluster (tcp://HOST:PORT or a scheduler "
+             "file; default: $DASK_SCHEDULER_ADDRESS if set, else this machine's cores)",
+    )  # fmt: skip
     p.add_argument(
         "--no-eval", action="store_true",
         help="no evaluation: neither the periodic one (best/) nor the final comparison",
@@ -106,6 +114,8 @@ def parse_args(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
                 ("--out", args.out is not None),
                 ("--runs-dir", args.runs_dir is not None),
                 ("--jobs", args.jobs is not None),
+                ("--cluster", args.cluster is not None),
+                ("--threads", args.threads is not None),
                 ("key=value overrides", bool(args.overrides)),
             )
             if given
@@ -122,6 +132,15 @@ def parse_args(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
         p.error("--jobs is for --seeds")
     if args.jobs is not None and args.jobs < 1:
         p.error(f"--jobs: must be >= 1, got {args.jobs}")
+    for name, value in (("--cluster", args.cluster), ("--threads", args.threads)):
+        if value is not None and args.seeds is None:
+            p.error(f"{name} is for --seeds")
+    if args.threads is not None and args.threads < 1:
+        p.error(f"--threads: must be >= 1, got {args.threads}")
+    try:
+        check_cluster(args.cluster)
+    except ClusterError as e:
+        p.error(str(e))
     if args.seed is not None and not 0 <= args.seed <= MAX_SEED:
         p.error(f"--seed: must be in [0, {MAX_SEED}], got {args.seed}")
     if args.timesteps is not None and args.timesteps < 1:
@@ -238,10 +257,16 @@ def main(
 
 
 def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Path) -> list[Path]:
-    """``--seeds``: one subprocess per seed (at most ``--jobs`` at once), then pooled.
+    """``--seeds``: one subprocess per seed, then pooled.
 
-    Each run gets ``cores // jobs`` threads for torch (``torch_threads``) and for the
-    simulator (``NUMBA_NUM_THREADS``), so all runs together use no more threads than cores.
+    On this machine (the default; ``--cluster serial``: one at a time) at most ``--jobs`` run at
+    once, each with ``cores // jobs`` threads for torch (``torch_threads``) and for the simulator
+    (``NUMBA_NUM_THREADS``), so all runs together use no more threads than cores. On a Dask
+    cluster (``--cluster ADDRESS`` or ``$DASK_SCHEDULER_ADDRESS``) each seed is a task
+    (``train.common.seeds.train_on_worker``) that starts the same command on a worker, with
+    that worker's share of its cores; the workers must see this checkout, its Python and the
+    runs folder at the same paths (a shared file system, as on a Slurm cluster). ``--threads``
+    fixes the threads of every run either way.
     """
     try:
         seeds = parse_seeds(args.seeds)
@@ -258,8 +283,53 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
     taken = [str(r) for r in runs if (r / "config.yaml").exists()]
     if taken:
         raise SystemExit(f"already hold runs: {', '.join(taken)} (resume them one by one)")
-    jobs = min(len(seeds), args.jobs or cores())
-    threads = max(1, cores() // jobs)
+
+    def command(seed: int, run: Path) -> list[str]:
+        cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
+        # the runs are compared pooled, below; each keeps its periodic evaluation
+        skip = "--no-eval" if args.no_eval else "--no-comparison"
+        cmd += ["--out", str(run), skip, "--config", str(config.resolve()), "--env", env_id]
+        if args.timesteps is not None:
+            cmd += ["--timesteps", str(args.timesteps)]
+        return [*cmd, *args.overrides]
+
+    engine = Engine(args.cluster)
+    if engine.where() not in ("local", "serial"):
+        _seeds_on_cluster(engine, seeds, runs, command, args.threads)
+    else:
+        jobs = 1 if engine.where() == "serial" else args.jobs
+        _seeds_here(seeds, runs, command, jobs, args.threads)
+    if not (args.no_eval or args.no_comparison):
+        out = Path(args.out) if args.out else runs_dir / env_id / f"pooled_seeds_{args.seeds}"
+        evaluate_runs(runs, out=out, n_scenarios=args.eval_scenarios,
+                      cache=runs_dir / "optimal_cache")  # fmt: skip
+    return runs
+
+
+def _seeds_on_cluster(
+    engine: Engine, seeds: list[int], runs: list[Path], command, threads: int | None
+) -> None:
+    """Every seed as a task of the cluster; the runs' folders are where this machine sees them."""
+    tasks = [
+        SeedRun(s, r.resolve(), command(s, r.resolve()), threads)
+        for s, r in zip(seeds, runs, strict=True)
+    ]
+    print(f"{len(seeds)} runs on {engine.where()}; logs in <run>/train.log")
+    codes = engine.map(train_on_worker, tasks, f"{len(seeds)} runs", unit="run",
+                       done=lambda i, code: print(f"seed {seeds[i]}: exit {code} ({runs[i]})",
+                                                  flush=True))  # fmt: skip
+    failed = [(s, c) for s, c in zip(seeds, codes, strict=True) if c != 0]
+    if failed:
+        raise SystemExit(f"runs failed (seed, exit code): {failed}; see their train.log")
+
+
+def _seeds_here(
+    seeds: list[int], runs: list[Path], command, jobs: int | None, threads: int | None
+) -> None:
+    """Every seed in a process of its own on this machine, ``jobs`` at once (default: cores),
+    ``threads`` each (default: the cores shared out)."""
+    jobs = min(len(seeds), jobs or cores())
+    threads = threads or max(1, cores() // jobs)
     env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
     print(f"{len(seeds)} runs, {jobs} at once, {threads} thread(s) each; logs in <run>/train.log")
 
@@ -285,13 +355,7 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
                     seed, run = pending.pop(0)
                     run.mkdir(parents=True, exist_ok=True)
                     log = open(run / "train.log", "a")  # noqa: SIM115 (closed when the run ends)
-                    cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
-                    # the runs are compared pooled, below; each keeps its periodic evaluation
-                    skip = "--no-eval" if args.no_eval else "--no-comparison"
-                    cmd += ["--out", str(run), skip, "--config", str(config), "--env", env_id]
-                    if args.timesteps is not None:
-                        cmd += ["--timesteps", str(args.timesteps)]
-                    cmd += [*args.overrides, f"torch_threads={threads}"]
+                    cmd = [*command(seed, run), f"torch_threads={threads}"]
                     # own session: a terminal's Ctrl-C reaches only this process, which passes it on
                     # once (a second SIGINT could interrupt a run while it saves)
                     proc = subprocess.Popen(
@@ -319,11 +383,6 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
         raise Terminated() if stopped[0] == signal.SIGTERM else KeyboardInterrupt()
     if failed:
         raise SystemExit(f"runs failed (seed, exit code): {failed}; see their train.log")
-    if not (args.no_eval or args.no_comparison):
-        out = Path(args.out) if args.out else runs_dir / env_id / f"pooled_seeds_{args.seeds}"
-        evaluate_runs(runs, out=out, n_scenarios=args.eval_scenarios,
-                      cache=runs_dir / "optimal_cache")  # fmt: skip
-    return runs
 
 
 if __name__ == "__main__":

@@ -286,6 +286,9 @@ def parse_cem(items: list[str]) -> Any:
         key, sep, text = item.partition("=")
         if not sep or key not in types:
             raise ValueError(f"--cem: {item!r} is not KEY=VALUE with KEY one of {sorted(types)}")
+        if types[key] in (str, "str"):  # a choice: CEMConfig names the allowed ones
+            values[key] = text
+            continue
         kind = int if types[key] in (int, "int") else float
         try:
             values[key] = kind(text)
@@ -294,4 +297,7 @@ def parse_cem(items: list[str]) -> Any:
         if values[key] < 0 or (kind is int and key in ("population", "n_knots")
                                and values[key] < 2):  # fmt: skip
             raise ValueError(f"--cem: {key} out of range, got {text!r}")
-    return CEMConfig(**values)
+    try:
+        return CEMConfig(**values)
+    except ValueError as e:
+        raise ValueError(f"--cem: {e}") from None

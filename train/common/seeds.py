@@ -8,7 +8,14 @@ give seeds 0 and 1 31 of 32 environments in common).
 
 from __future__ import annotations
 
+import os
+import subprocess
+from dataclasses import dataclass
+from pathlib import Path
+
 import numpy as np
+
+from train.common.cluster import cores
 
 N_EVAL_ENVS = 8
 """Environments of a run's periodic evaluation."""
@@ -56,3 +63,36 @@ def parse_seeds(spec: str) -> list[int]:
     if max(seeds) > MAX_SEED:
         raise ValueError(f"--seeds: seeds must be in [0, {MAX_SEED}]")
     return seeds
+
+
+# --- a run of --seeds as a task of a cluster (train/common/cluster.py) ---
+
+
+@dataclass(frozen=True)
+class SeedRun:
+    """One run of ``--seeds`` as a cluster task: its command (``torch_threads`` added where it
+    runs), its folder (on a file system the workers share) and its log."""
+
+    seed: int
+    run: Path
+    cmd: list[str]
+    threads: int | None = None
+    """torch and numba threads of the run (None: the worker's share of its machine)."""
+
+
+def train_on_worker(task: SeedRun) -> int:
+    """A cluster task: train one seed in a process of its own on the worker, with the worker's
+    share of its machine's cores as the run's thread budget; its exit code."""
+    from distributed import get_worker
+
+    threads = task.threads
+    if threads is None:  # the worker runs this many tasks at once: its cores are shared out
+        worker = get_worker()
+        threads = max(
+            1, cores() // max(1, getattr(getattr(worker, "state", worker), "nthreads", 1))
+        )
+    env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "OMP_NUM_THREADS": str(threads)}
+    task.run.mkdir(parents=True, exist_ok=True)
+    with open(task.run / "train.log", "a") as log:
+        return subprocess.run([*task.cmd, f"torch_threads={threads}"], stdout=log,
+                              stderr=subprocess.STDOUT, env=env).returncode  # fmt: skip
