@@ -11,7 +11,7 @@ from fallenv.core.checks import check_bool, check_range
 from fallenv.core.rk4 import MAX_DT
 from fallenv.core.rows import STATUS_NONFINITE, STATUS_OK, flag
 from fallenv.physics.paper.dynamics import joint_forces
-from fallenv.physics.paper.integrator import DAMPING_LIMIT, advance, evaluate
+from fallenv.physics.paper.integrator import DAMPING_LIMIT, advance, arm_of, evaluate
 from fallenv.physics.paper.kinematics import hand_position
 from fallenv.physics.paper.parameters import PAPER, BodyParameters
 from fallenv.physics.paper.scenario import Scenario, initial_row, prescribed_drive_spec
@@ -186,10 +186,10 @@ def _trajectory(scenario: Scenario, m, s: np.ndarray, row: np.ndarray) -> Trajec
     p = np.empty((n, 2))
     r = np.empty((n, 2))
     hand = np.empty((n, 2))
-    work = row.copy()
+    arm = arm_of(row)
     for i, (t, phi1, dphi1, phi2, dphi2, contact, x0) in enumerate(s):
         ddphi1, ddphi2, fx, fy, m2z, _, phi2, dphi2 = evaluate(
-            m, drive, work, t, phi1, dphi1, phi2, dphi2, 0.0, flag(contact), x0
+            m, drive, arm, t, phi1, dphi1, phi2, dphi2, 0.0, flag(contact), x0
         )
         loads[i] = fx, fy, m2z, dphi2
         px, py, rx, ry = joint_forces(m, phi1, dphi1, ddphi1, phi2, dphi2, ddphi2, fx, fy)

@@ -184,3 +184,40 @@ def test_whole_episode_of_end_stop_bounces_converges_at_the_default_substep(seed
     assert fine["peak_force_y"] == pytest.approx(finer["peak_force_y"], rel=1e-4)
     assert coarse["peak_force_y"] == pytest.approx(fine["peak_force_y"], rel=1e-3)
     assert coarse["touchdown_time"] == pytest.approx(fine["touchdown_time"], abs=1e-3)
+
+
+def _textbook_rk4(m, drive, arm, t, s, h, torque, contact, x0):
+    """Classical RK4 written out in Python floats (IEEE doubles, as the compiled kernels)."""
+
+    def rates(t, p1, v1, p2, v2):
+        dd1, dd2, *_, phi2, dphi2 = ix.evaluate(m, drive, arm, t, p1, v1, p2, v2, torque,
+                                                contact, x0)  # fmt: skip
+        return v1, dd1, dphi2, dd2
+
+    k1 = rates(t, *s)
+    k2 = rates(t + 0.5 * h, *(x + 0.5 * h * k for x, k in zip(s, k1, strict=True)))
+    k3 = rates(t + 0.5 * h, *(x + 0.5 * h * k for x, k in zip(s, k2, strict=True)))
+    k4 = rates(t + h, *(x + h * k for x, k in zip(s, k3, strict=True)))
+    w = h / 6.0
+    return tuple(x + w * (a + 2.0 * b + 2.0 * c + d)
+                 for x, a, b, c, d in zip(s, k1, k2, k3, k4, strict=True))  # fmt: skip
+
+
+@pytest.mark.parametrize("prescribed", [False, True])
+@pytest.mark.parametrize("contact", [False, True])
+def test_rk4_step_is_the_textbook_formula_to_the_bit(prescribed, contact):
+    # The compiled step runs its four stages as a loop (one inlined copy of the right-hand
+    # side): it must still perform exactly the operations of the formula as written.
+    scenario = Scenario(v0=0.8)
+    drive = prescribed_drive_spec() if prescribed else torque_drive_spec()
+    row = initial_row(scenario, drive)
+    m, arm = ix.model_of(scenario.model.body, row), ix.arm_of(row)
+    s = (1.1, -2.3, 0.4 if not prescribed else row[F.PHI2], 3.1)
+    for h in (1e-3, 3.7e-4):
+        got = ix.rk4_step(m, drive, arm, 0.05, s, h, 40.0, contact, 0.6)
+        want = _textbook_rk4(m, drive, arm, 0.05, s, h, 40.0, contact, 0.6)
+        if prescribed:  # the arm's angle and rate are then (20)'s own, not the quadrature's
+            assert got[:2] == want[:2]
+            assert got[2:] == ix.exponential_profile(*arm, 0.05 + h)[:2]
+        else:
+            assert got == want

@@ -7,7 +7,7 @@ from dataclasses import dataclass, fields
 from typing import NamedTuple
 
 from fallenv.core.checks import check_bool, check_non_negative
-from fallenv.core.jit import kernel
+from fallenv.core.jit import inline_kernel
 from fallenv.core.table1 import GROUND_DAMPING, GROUND_STIFFNESS
 
 
@@ -55,7 +55,7 @@ class Ground(NamedTuple):
     adhesive: bool
 
 
-@kernel
+@inline_kernel
 def ground_force(
     g: Ground, x: float, y: float, dx: float, dy: float, x0: float, in_contact: bool
 ) -> tuple[float, float]:

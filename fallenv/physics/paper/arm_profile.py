@@ -7,12 +7,12 @@ import math
 import numpy as np
 
 from fallenv.core.checks import check_range
-from fallenv.core.jit import kernel
+from fallenv.core.jit import inline_kernel
 from fallenv.physics.paper.kinematics import feet_to_hand_distance
 from fallenv.physics.paper.parameters import BodyParameters
 
 
-@kernel
+@inline_kernel
 def exponential_profile(phi0: float, lam: float, t: float) -> tuple[float, float, float]:
     """(phi2, phi2', phi2'') at time t of phi2(t) = phi0 (1 - exp(-lam t)), (20)."""
     e = np.exp(-lam * t)

@@ -20,8 +20,9 @@ if TYPE_CHECKING:
 
 import numpy as np
 
-from fallenv.core.jit import kernel
+from fallenv.core.jit import inline_kernel, kernel
 from fallenv.physics.paper.kinematics import (
+    angles_trig,
     body2_point,
     body2_point_velocity,
     centre_of_mass_accelerations_trig,
@@ -48,7 +49,7 @@ def joint_forces(
     )  # fmt: skip
 
 
-@kernel
+@inline_kernel
 def _joint_forces_trig(b, sin1, cos1, sina, cosa, dphi1, ddphi1, dphi2, ddphi2, fx, fy):
     ddx1, ddy1, ddx2, ddy2 = centre_of_mass_accelerations_trig(
         b, sin1, cos1, sina, cosa, dphi1, ddphi1, dphi2, ddphi2
@@ -109,26 +110,34 @@ def _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, ddphi1, dphi2, ddphi2, m2z
     return r14, r15
 
 
-@kernel
+@inline_kernel
 def _solve2(a11, a12, a21, a22, b1, b2) -> tuple[float, float]:
     det = a11 * a22 - a12 * a21
     return (b1 * a22 - a12 * b2) / det, (a11 * b2 - a21 * b1) / det
 
 
-@kernel
+@inline_kernel
 def torque_drive(
     m: Model, phi1: float, dphi1: float, phi2: float, dphi2: float, m2z: float, fx: float, fy: float
 ) -> tuple[float, float]:
     """rad/s^2, (phi1'', phi2'') with the shoulder torque M2z given: (14) and (15) together."""
-    al = np.pi - phi1 - phi2
-    trig = np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
-    r1, r2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, m2z, fx, fy)
-    p1, p2 = _residuals_trig(m, *trig, dphi1, 1.0, dphi2, 0.0, m2z, fx, fy)
-    q1, q2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 1.0, m2z, fx, fy)
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    return torque_drive_trig(m, sin1, cos1, sina, cosa, dphi1, dphi2, m2z, fx, fy)
+
+
+@inline_kernel
+def torque_drive_trig(
+    m: Model, sin1: float, cos1: float, sina: float, cosa: float, dphi1: float, dphi2: float,
+    m2z: float, fx: float, fy: float,
+) -> tuple[float, float]:  # fmt: skip
+    """``torque_drive`` from sin/cos of phi1 and alpha (``angles_trig``)."""
+    r1, r2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, m2z, fx, fy)
+    p1, p2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 1.0, dphi2, 0.0, m2z, fx, fy)
+    q1, q2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 1.0, m2z, fx, fy)
     return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
 
 
-@kernel
+@inline_kernel
 def prescribed_drive(
     m: Model,
     phi1: float,
@@ -140,11 +149,19 @@ def prescribed_drive(
     fy: float,
 ) -> tuple[float, float]:
     """(phi1'' in rad/s^2, M2z in N m) with the arm's motion given: (21) substituted into (14)."""
-    al = np.pi - phi1 - phi2
-    trig = np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
-    r1, r2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, ddphi2, 0.0, fx, fy)
-    p1, p2 = _residuals_trig(m, *trig, dphi1, 1.0, dphi2, ddphi2, 0.0, fx, fy)
-    q1, q2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, ddphi2, 1.0, fx, fy)
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    return prescribed_drive_trig(m, sin1, cos1, sina, cosa, dphi1, dphi2, ddphi2, fx, fy)
+
+
+@inline_kernel
+def prescribed_drive_trig(
+    m: Model, sin1: float, cos1: float, sina: float, cosa: float, dphi1: float, dphi2: float,
+    ddphi2: float, fx: float, fy: float,
+) -> tuple[float, float]:  # fmt: skip
+    """``prescribed_drive`` from sin/cos of phi1 and alpha (``angles_trig``)."""
+    r1, r2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, ddphi2, 0.0, fx, fy)
+    p1, p2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 1.0, dphi2, ddphi2, 0.0, fx, fy)
+    q1, q2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, ddphi2, 1.0, fx, fy)
     return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
 
 
@@ -167,30 +184,40 @@ def acceleration_response(
     ``torque`` False skip what is not needed (zeros). The integrator uses them for the hand's and
     the shoulder's effective inertia, which bound its stable step.
     """
-    al = np.pi - phi1 - phi2
-    trig = np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
-    r1, r2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 0.0)
-    d1 = _residuals_trig(m, *trig, dphi1, 1.0, dphi2, 0.0, 0.0, 0.0, 0.0)
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    return acceleration_response_trig(
+        m, prescribed, sin1, cos1, sina, cosa, dphi1, dphi2, forces, torque
+    )
+
+
+@inline_kernel
+def acceleration_response_trig(
+    m: Model, prescribed: bool, sin1: float, cos1: float, sina: float, cosa: float,
+    dphi1: float, dphi2: float, forces: bool = True, torque: bool = True,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """``acceleration_response`` from sin/cos of phi1 and alpha (``angles_trig``)."""
+    r1, r2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 0.0)
+    d1 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 1.0, dphi2, 0.0, 0.0, 0.0, 0.0)
     a1x = a1y = a2x = a2y = a2t = 0.0
     if prescribed:
         if not forces:
             return a1x, a1y, a2x, a2y, a2t
         # Unknowns phi1'' and M2z: a unit load u moves them by -[d1 dt]^-1 (du - r).
-        dt = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 1.0, 0.0, 0.0)
-        dx = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 0.0, 1.0, 0.0)
-        dy = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 1.0)
+        dt = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 1.0, 0.0, 0.0)
+        dx = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 1.0, 0.0)
+        dy = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 1.0)
         a1x, _ = _solve2(d1[0] - r1, dt[0] - r1, d1[1] - r2, dt[1] - r2, r1 - dx[0], r2 - dx[1])
         a1y, _ = _solve2(d1[0] - r1, dt[0] - r1, d1[1] - r2, dt[1] - r2, r1 - dy[0], r2 - dy[1])
         return a1x, a1y, a2x, a2y, a2t
-    d2 = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 1.0, 0.0, 0.0, 0.0)
+    d2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 1.0, 0.0, 0.0, 0.0)
     m11, m12, m21, m22 = d1[0] - r1, d2[0] - r1, d1[1] - r2, d2[1] - r2
     if forces:
-        dx = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 0.0, 1.0, 0.0)
-        dy = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 1.0)
+        dx = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 1.0, 0.0)
+        dy = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 1.0)
         a1x, a2x = _solve2(m11, m12, m21, m22, r1 - dx[0], r2 - dx[1])
         a1y, a2y = _solve2(m11, m12, m21, m22, r1 - dy[0], r2 - dy[1])
     if torque:
-        dt = _residuals_trig(m, *trig, dphi1, 0.0, dphi2, 0.0, 1.0, 0.0, 0.0)
+        dt = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 1.0, 0.0, 0.0)
         _, a2t = _solve2(m11, m12, m21, m22, r1 - dt[0], r2 - dt[1])
     return a1x, a1y, a2x, a2y, a2t
 

@@ -21,19 +21,30 @@ from typing import NamedTuple
 import numpy as np
 
 from fallenv.core.events import illinois_guess, illinois_update
-from fallenv.core.jit import kernel, parallel_kernel, prange
+from fallenv.core.jit import inline_kernel, kernel, parallel_kernel, prange
 from fallenv.core.peaks import (
     note_contact_sample,
     note_peak,
     shift_contact_samples,
     start_contact_samples,
 )
-from fallenv.core.rk4 import limited_step, rk4_increment
+from fallenv.core.rk4 import limited_step
 from fallenv.core.rows import STATUS_NONFINITE, as_flag, flag
 from fallenv.physics.paper.arm_profile import exponential_profile
 from fallenv.physics.paper.contact import ground_force
-from fallenv.physics.paper.dynamics import acceleration_response, prescribed_drive, torque_drive
-from fallenv.physics.paper.kinematics import hand_acceleration, hand_position, hand_velocity
+from fallenv.physics.paper.dynamics import (
+    acceleration_response_trig,
+    prescribed_drive_trig,
+    torque_drive_trig,
+)
+from fallenv.physics.paper.kinematics import (
+    angles_trig,
+    hand_acceleration,
+    hand_position,
+    hand_position_trig,
+    hand_velocity,
+    hand_velocity_trig,
+)
 from fallenv.physics.paper.parameters import Body, Ground, Model
 from fallenv.physics.paper.shoulder import stop_torque
 from fallenv.physics.paper.state import Field, in_contact, is_finite_state
@@ -92,17 +103,33 @@ def model_of(body: Body, row: np.ndarray) -> Model:
     return Model(body, ground_of(row), flag(row[Field.CONSISTENT]))
 
 
+class Arm(NamedTuple):
+    """The prescribed arm (20) of one row: all the right-hand side needs of the row, which
+    itself, an array, is not passed down (each array argument of a compiled call costs two
+    atomic reference-count updates, in every evaluation). A record, not a plain tuple, so that
+    a row passed in its place is a typing error, not two wrong numbers."""
+
+    phi0: float  # rad
+    lam: float  # 1/s
+
+
 @kernel
-def _arm(d: Drive, row, t, phi2, dphi2):
+def arm_of(row: np.ndarray) -> Arm:
+    """The row's ``Arm``."""
+    return Arm(row[Field.PHI0], row[Field.LAM])
+
+
+@inline_kernel
+def _arm(d: Drive, arm, t, phi2, dphi2):
     """(phi2, phi2', phi2'') for the prescribed drive; the state's own values otherwise."""
     if d.prescribed:
-        return exponential_profile(row[Field.PHI0], row[Field.LAM], t)
+        return exponential_profile(arm.phi0, arm.lam, t)
     return phi2, dphi2, 0.0
 
 
-@kernel
+@inline_kernel
 def evaluate(
-    m: Model, d: Drive, row: np.ndarray, t: float, phi1: float, dphi1: float, phi2: float,
+    m: Model, d: Drive, arm: Arm, t: float, phi1: float, dphi1: float, phi2: float,
     dphi2: float, torque: float, contact: bool, x0: float,
 ) -> tuple[float, float, float, float, float, float, float, float]:  # fmt: skip
     """All loads and accelerations at one instant.
@@ -110,57 +137,61 @@ def evaluate(
     Returns (phi1'', phi2'', F_x, F_y, M2z, end-stop torque, phi2, phi2'): M2z is the
     commanded ``torque`` in the torque drive and the torque (21) requires in the prescribed one.
     """
-    phi2, dphi2, ddphi2 = _arm(d, row, t, phi2, dphi2)
-    x, y = hand_position(m.body, phi1, phi2)
-    dx, dy = hand_velocity(m.body, phi1, dphi1, phi2, dphi2)
+    phi2, dphi2, ddphi2 = _arm(d, arm, t, phi2, dphi2)
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    x, y = hand_position_trig(m.body, sin1, cos1, sina, cosa)
+    dx, dy = hand_velocity_trig(m.body, sin1, cos1, sina, cosa, dphi1, dphi2)
     fx, fy = ground_force(m.ground, x, y, dx, dy, x0, contact)
     if d.prescribed:
-        ddphi1, m2z = prescribed_drive(m, phi1, dphi1, phi2, dphi2, ddphi2, fx, fy)
+        ddphi1, m2z = prescribed_drive_trig(m, sin1, cos1, sina, cosa, dphi1, dphi2, ddphi2, fx, fy)
         stop = 0.0
     else:
         stop = stop_torque(phi2, dphi2, d.phi2_min, d.phi2_max, d.stop_stiffness, d.stop_damping)
         m2z = torque
-        ddphi1, ddphi2 = torque_drive(m, phi1, dphi1, phi2, dphi2, m2z + stop, fx, fy)
+        ddphi1, ddphi2 = torque_drive_trig(
+            m, sin1, cos1, sina, cosa, dphi1, dphi2, m2z + stop, fx, fy
+        )
     return ddphi1, ddphi2, fx, fy, m2z, stop, phi2, dphi2
 
 
-@kernel
-def _rates(m, d, row, t, phi1, dphi1, phi2, dphi2, torque, contact, x0):
+@inline_kernel
+def _rates(m, d, arm, t, phi1, dphi1, phi2, dphi2, torque, contact, x0):
     ddphi1, ddphi2, _, _, _, _, phi2, dphi2 = evaluate(
-        m, d, row, t, phi1, dphi1, phi2, dphi2, torque, contact, x0
+        m, d, arm, t, phi1, dphi1, phi2, dphi2, torque, contact, x0
     )
     return dphi1, ddphi1, dphi2, ddphi2
 
 
 @kernel
 def rk4_step(
-    m: Model, d: Drive, row: np.ndarray, t: float, s: tuple[float, float, float, float],
+    m: Model, d: Drive, arm: Arm, t: float, s: tuple[float, float, float, float],
     h: float, torque: float, contact: bool, x0: float,
 ) -> tuple[float, float, float, float]:  # fmt: skip
-    """One classical RK4 step of length h from state s = (phi1, phi1', phi2, phi2')."""
+    """One classical RK4 step of length h from state s = (phi1, phi1', phi2, phi2').
+
+    The four stages are one loop, so that the compiled right-hand side, inlined, appears once
+    (four copies took a minute to compile); the sum k1 + 2 k2 + 2 k3 + k4 is accumulated in
+    that order, the same floating-point operations as ``rk4_increment``.
+    """
     p1, v1, p2, v2 = s
-    k1 = _rates(m, d, row, t, p1, v1, p2, v2, torque, contact, x0)
     hh = 0.5 * h
-    k2 = _rates(
-        m, d, row, t + hh, p1 + hh * k1[0], v1 + hh * k1[1], p2 + hh * k1[2], v2 + hh * k1[3],
-        torque, contact, x0,
-    )  # fmt: skip
-    k3 = _rates(
-        m, d, row, t + hh, p1 + hh * k2[0], v1 + hh * k2[1], p2 + hh * k2[2], v2 + hh * k2[3],
-        torque, contact, x0,
-    )  # fmt: skip
-    k4 = _rates(
-        m, d, row, t + h, p1 + h * k3[0], v1 + h * k3[1], p2 + h * k3[2], v2 + h * k3[3],
-        torque, contact, x0,
-    )  # fmt: skip
+    ts, q1, q2, q3, q4 = t, p1, v1, p2, v2  # where the stage evaluates
+    a1 = a2 = a3 = a4 = 0.0
+    for stage in range(4):
+        k1, k2, k3, k4 = _rates(m, d, arm, ts, q1, q2, q3, q4, torque, contact, x0)
+        if stage == 0:
+            a1, a2, a3, a4 = k1, k2, k3, k4
+        elif stage == 3:
+            a1, a2, a3, a4 = a1 + k1, a2 + k2, a3 + k3, a4 + k4
+        else:
+            a1, a2, a3, a4 = a1 + 2.0 * k1, a2 + 2.0 * k2, a3 + 2.0 * k3, a4 + 2.0 * k4
+        c = h if stage == 2 else hh
+        ts, q1, q2, q3, q4 = t + c, p1 + c * k1, v1 + c * k2, p2 + c * k3, v2 + c * k4
     w = h / 6.0
-    p1 = p1 + rk4_increment(w, k1[0], k2[0], k3[0], k4[0])
-    v1 = v1 + rk4_increment(w, k1[1], k2[1], k3[1], k4[1])
-    p2 = p2 + rk4_increment(w, k1[2], k2[2], k3[2], k4[2])
-    v2 = v2 + rk4_increment(w, k1[3], k2[3], k3[3], k4[3])
+    p1, v1, p2, v2 = p1 + w * a1, v1 + w * a2, p2 + w * a3, v2 + w * a4
     if d.prescribed:
         # The arm's angle is known exactly; do not let quadrature error creep into it.
-        p2, v2, _ = exponential_profile(row[Field.PHI0], row[Field.LAM], t + h)
+        p2, v2, _ = exponential_profile(arm.phi0, arm.lam, t + h)
     return p1, v1, p2, v2
 
 
@@ -176,7 +207,7 @@ def _crossed(contact, y):
 
 
 @kernel
-def _gap(m, d, row, t, s, x0, kind):
+def _gap(m, d, arm, t, s, x0, kind):
     """The function whose sign change a step must not cross unnoticed: the hand's height y
     (kind 0: touchdown and lift-off); kinks of the right-hand side, where RK4 would lose its
     order: the ground's unclipped push -(k_y y + b_y y') (kind 1: where a ground that cannot pull
@@ -195,14 +226,14 @@ def _gap(m, d, row, t, s, x0, kind):
         if s[2] < d.phi2_min:
             return -s[3]
         return 1.0
-    phi2, dphi2, _ = _arm(d, row, t, s[2], s[3])
+    phi2, dphi2, _ = _arm(d, arm, t, s[2], s[3])
     y = hand_position(m.body, s[0], phi2)[1]
     dy = hand_velocity(m.body, s[0], s[1], phi2, dphi2)[1]
     return -(m.ground.ky * y + m.ground.by * dy)
 
 
 @kernel
-def _locate(m, d, row, t, s, h, torque, contact, x0, y_lo, y_hi, kind=0):
+def _locate(m, d, arm, t, s, h, torque, contact, x0, y_lo, y_hi, kind=0):
     """Time tau in (0, h] just past the sign change of ``_gap`` inside the step (Illinois,
     ``fallenv.core.events``).
 
@@ -218,7 +249,7 @@ def _locate(m, d, row, t, s, h, torque, contact, x0, y_lo, y_hi, kind=0):
         if hi - lo < _LOCATE_TOL:
             break
         tau = illinois_guess(lo, hi, y_lo, y_hi)
-        y = _gap(m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, contact, x0), x0, kind)
+        y = _gap(m, d, arm, t + tau, rk4_step(m, d, arm, t, s, tau, torque, contact, x0), x0, kind)
         lo, hi, y_lo, y_hi, side = illinois_update(
             lo, hi, y_lo, y_hi, side, tau, y, (y < 0.0) != negative_before
         )
@@ -275,8 +306,9 @@ def stable_step(
     near = approach < APPROACH_HORIZON
     if not contact and not in_stop and not near:
         return h
-    a1x, a1y, a2x, a2y, a2t = acceleration_response(
-        m, d.prescribed, phi1, dphi1, phi2, dphi2, contact, in_stop or near
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    a1x, a1y, a2x, a2y, a2t = acceleration_response_trig(
+        m, d.prescribed, sin1, cos1, sina, cosa, dphi1, dphi2, contact, in_stop or near
     )
     if near:
         h = min(h, approach + _stop_step(d, abs(a2t), abs(dphi2)))
@@ -284,8 +316,8 @@ def stable_step(
     omega2 = 0.0
     if contact:
         g = m.ground
-        jx1, jy1 = hand_velocity(m.body, phi1, 1.0, phi2, 0.0)
-        jx2, jy2 = hand_velocity(m.body, phi1, 0.0, phi2, 1.0)
+        jx1, jy1 = hand_velocity_trig(m.body, sin1, cos1, sina, cosa, 1.0, 0.0)
+        jx2, jy2 = hand_velocity_trig(m.body, sin1, cos1, sina, cosa, 0.0, 1.0)
         cxx, cxy = jx1 * a1x + jx2 * a2x, jx1 * a1y + jx2 * a2y
         cyx, cyy = jy1 * a1x + jy2 * a2x, jy1 * a1y + jy2 * a2y
         rate = max(abs(cxx) * g.bx + abs(cxy) * g.by, abs(cyx) * g.bx + abs(cyy) * g.by)
@@ -303,10 +335,10 @@ def stable_step(
 
 
 @kernel
-def _force_rate_y(m, d, row, t, s, torque, x0):
+def _force_rate_y(m, d, arm, t, s, torque, x0):
     """N/s, dF_y/dt in contact: -(k_y y' + b_y y'') from (23), the push of a ground pressed in."""
     ddphi1, ddphi2, _, _, _, _, phi2, dphi2 = evaluate(
-        m, d, row, t, s[0], s[1], s[2], s[3], torque, True, x0
+        m, d, arm, t, s[0], s[1], s[2], s[3], torque, True, x0
     )
     dy = hand_velocity(m.body, s[0], s[1], phi2, dphi2)[1]
     ddy = hand_acceleration(m.body, s[0], s[1], ddphi1, phi2, dphi2, ddphi2)[1]
@@ -314,7 +346,7 @@ def _force_rate_y(m, d, row, t, s, torque, x0):
 
 
 @kernel
-def _located_peak(m, d, row, t, s, lo, hi, g_lo, g_hi, torque, x0):
+def _located_peak(m, d, arm, t, s, lo, hi, g_lo, g_hi, torque, x0):
     """(time, F_y) of the maximum of F_y between t + lo and t + hi, where dF_y/dt (g_lo >= 0 at
     lo, g_hi < 0 at hi) turns negative: Illinois on dF_y/dt, integrating from (t, s), backwards
     for lo < 0 (within one piece's length, the mode and torque those of (t, s))."""
@@ -324,24 +356,24 @@ def _located_peak(m, d, row, t, s, lo, hi, g_lo, g_hi, torque, x0):
             break
         tau = illinois_guess(lo, hi, g_lo, g_hi)
         g = _force_rate_y(
-            m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, True, x0), torque, x0
+            m, d, arm, t + tau, rk4_step(m, d, arm, t, s, tau, torque, True, x0), torque, x0
         )
         lo, hi, g_lo, g_hi, side = illinois_update(lo, hi, g_lo, g_hi, side, tau, g, g < 0.0)
     tau = 0.5 * (lo + hi)
     return t + tau, _force_y(
-        m, d, row, t + tau, rk4_step(m, d, row, t, s, tau, torque, True, x0), x0
+        m, d, arm, t + tau, rk4_step(m, d, arm, t, s, tau, torque, True, x0), x0
     )
 
 
 @kernel
-def _contact_sample(m, d, row, t_prev, s_prev, t, s, torque, x0):
+def _contact_sample(m, d, row, arm, t_prev, s_prev, t, s, torque, x0):
     """Note F_y at the end (t, s) of a piece in contact that began at (t_prev, s_prev), with a
     maximum of F_y inside the last two pieces located (``_located_peak``) rather than estimated:
     where the piece's end is a new peak but F_y already falls there, the maximum is inside this
     piece; where the piece's start is the largest of the last three samples, it is on the side
     of the start that dF_y/dt points to. Otherwise (no sign change found) the parabola through
     the three samples estimates it (``note_contact_sample``)."""
-    fy = _force_y(m, d, row, t, s, x0)
+    fy = _force_y(m, d, arm, t, s, x0)
     ta, fa = row[Field.SAMPLE_A_T], row[Field.SAMPLE_A_FY]
     tb, fb = row[Field.SAMPLE_B_T], row[Field.SAMPLE_B_FY]
     if tb != t_prev or not t > tb:
@@ -350,22 +382,22 @@ def _contact_sample(m, d, row, t_prev, s_prev, t, s, torque, x0):
     g_lo = g_hi = np.nan
     lo = hi = 0.0
     if fy > row[Field.PEAK_FY]:
-        g_end = _force_rate_y(m, d, row, t, s, torque, x0)
+        g_end = _force_rate_y(m, d, arm, t, s, torque, x0)
         if g_end < 0.0:
             lo, hi, g_hi = 0.0, t - tb, g_end
-            g_lo = _force_rate_y(m, d, row, tb, s_prev, torque, x0)
+            g_lo = _force_rate_y(m, d, arm, tb, s_prev, torque, x0)
     elif tb > ta and fb >= fa and fb >= fy:
-        g_b = _force_rate_y(m, d, row, tb, s_prev, torque, x0)
+        g_b = _force_rate_y(m, d, arm, tb, s_prev, torque, x0)
         if g_b >= 0.0:
             lo, hi, g_lo = 0.0, t - tb, g_b
-            g_hi = _force_rate_y(m, d, row, t, s, torque, x0)
+            g_hi = _force_rate_y(m, d, arm, t, s, torque, x0)
         else:
             lo, hi, g_hi = ta - tb, 0.0, g_b
             g_lo = _force_rate_y(
-                m, d, row, ta, rk4_step(m, d, row, tb, s_prev, lo, torque, True, x0), torque, x0
+                m, d, arm, ta, rk4_step(m, d, arm, tb, s_prev, lo, torque, True, x0), torque, x0
             )
     if g_lo >= 0.0 and g_hi < 0.0:
-        t_peak, f_peak = _located_peak(m, d, row, tb, s_prev, lo, hi, g_lo, g_hi, torque, x0)
+        t_peak, f_peak = _located_peak(m, d, arm, tb, s_prev, lo, hi, g_lo, g_hi, torque, x0)
         note_peak(row, t_peak, f_peak, _PEAK_FIELDS)
         shift_contact_samples(row, t, fy, _PEAK_FIELDS)
         return
@@ -380,6 +412,7 @@ def _substep(m, d, row, torque, h):
     s = (row[Field.PHI1], row[Field.DPHI1], row[Field.PHI2], row[Field.DPHI2])
     contact = in_contact(row)
     x0 = row[Field.X0]
+    arm = arm_of(row)
     remaining = h
     switches = 0
     sampled = np.nan  # time of the last contact sample taken inside the loop
@@ -387,7 +420,7 @@ def _substep(m, d, row, torque, h):
         if remaining <= 0.0:
             break
         piece = min(remaining, stable_step(m, d, t, s, contact, row[Field.LAM]))
-        s_end = rk4_step(m, d, row, t, s, piece, torque, contact, x0)
+        s_end = rk4_step(m, d, arm, t, s, piece, torque, contact, x0)
         # Kinks inside the piece (a ground that cannot pull letting go, the arm entering,
         # leaving or turning round in an end stop): end the piece there, so that RK4 keeps its
         # order. Before the touchdown search: a crossing located by one RK4 step through a kink
@@ -398,14 +431,14 @@ def _substep(m, d, row, torque, h):
                 continue
             if kind > 1 and d.prescribed:
                 continue
-            g_lo = _gap(m, d, row, t, s, x0, kind)
-            g_hi = _gap(m, d, row, t + piece, s_end, x0, kind)
+            g_lo = _gap(m, d, arm, t, s, x0, kind)
+            g_hi = _gap(m, d, arm, t + piece, s_end, x0, kind)
             if (g_lo < 0.0) != (g_hi < 0.0):
-                tau = _locate(m, d, row, t, s, piece, torque, contact, x0, g_lo, g_hi, kind)
+                tau = _locate(m, d, arm, t, s, piece, torque, contact, x0, g_lo, g_hi, kind)
                 kink = min(kink, tau)
         if kink < piece:
             piece = kink
-            s_end = rk4_step(m, d, row, t, s, piece, torque, contact, x0)
+            s_end = rk4_step(m, d, arm, t, s, piece, torque, contact, x0)
         y_end = _hand_y(m, s_end)
         if switches >= _MAX_SWITCHES or not _crossed(contact, y_end):
             # No crossing (or chattering beyond _MAX_SWITCHES: finish in the last mode).
@@ -413,11 +446,11 @@ def _substep(m, d, row, torque, h):
             t, s = t + piece, s_end
             remaining -= piece
             if contact:
-                _contact_sample(m, d, row, t_prev, s_prev, t, s, torque, x0)
+                _contact_sample(m, d, row, arm, t_prev, s_prev, t, s, torque, x0)
                 sampled = t
             continue
-        tau = _locate(m, d, row, t, s, piece, torque, contact, x0, _hand_y(m, s), y_end)
-        s = rk4_step(m, d, row, t, s, tau, torque, contact, x0)
+        tau = _locate(m, d, arm, t, s, piece, torque, contact, x0, _hand_y(m, s), y_end)
+        s = rk4_step(m, d, arm, t, s, tau, torque, contact, x0)
         t += tau
         remaining -= tau
         switches += 1
@@ -429,7 +462,7 @@ def _substep(m, d, row, torque, h):
             if np.isnan(row[Field.TOUCHDOWN_TIME]):
                 row[Field.TOUCHDOWN_TIME] = t
             _, _, _, fy, _, _, _, _ = evaluate(
-                m, d, row, t, s[0], s[1], s[2], s[3], torque, contact, x0
+                m, d, arm, t, s[0], s[1], s[2], s[3], torque, contact, x0
             )
             start_contact_samples(row, t, fy, _PEAK_FIELDS)
         elif np.isnan(row[Field.LIFTOFF_TIME]):
@@ -444,7 +477,7 @@ def _substep(m, d, row, torque, h):
     row[Field.CONTACT] = as_flag(contact)
     row[Field.X0] = x0
     if contact and sampled != t:
-        note_contact_sample(row, t, _force_y(m, d, row, t, s, x0), _PEAK_FIELDS)
+        note_contact_sample(row, t, _force_y(m, d, arm, t, s, x0), _PEAK_FIELDS)
     if remaining > 0.0 or not (
         np.isfinite(s[0]) and np.isfinite(s[1]) and np.isfinite(s[2]) and np.isfinite(s[3])
     ):
@@ -452,9 +485,9 @@ def _substep(m, d, row, torque, h):
 
 
 @kernel
-def _force_y(m, d, row, t, s, x0):
+def _force_y(m, d, arm, t, s, x0):
     """N, F_y in contact: only the hand's kinematics, none of the accelerations."""
-    phi2, dphi2, _ = _arm(d, row, t, s[2], s[3])
+    phi2, dphi2, _ = _arm(d, arm, t, s[2], s[3])
     x, y = hand_position(m.body, s[0], phi2)
     dx, dy = hand_velocity(m.body, s[0], s[1], phi2, dphi2)
     return ground_force(m.ground, x, y, dx, dy, x0, True)[1]
@@ -463,7 +496,7 @@ def _force_y(m, d, row, t, s, x0):
 @kernel
 def _store_loads(m, d, row, torque):
     ddphi1, ddphi2, fx, fy, m2z, stop, _, _ = evaluate(
-        m, d, row, row[Field.T], row[Field.PHI1], row[Field.DPHI1], row[Field.PHI2],
+        m, d, arm_of(row), row[Field.T], row[Field.PHI1], row[Field.DPHI1], row[Field.PHI2],
         row[Field.DPHI2], torque, in_contact(row), row[Field.X0],
     )  # fmt: skip
     row[Field.DDPHI1], row[Field.DDPHI2] = ddphi1, ddphi2

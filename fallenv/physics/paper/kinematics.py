@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 import numpy as np
 
-from fallenv.core.jit import kernel
+from fallenv.core.jit import inline_kernel, kernel
 
 
 @kernel
@@ -25,26 +25,52 @@ def shoulder_position(b: Body, phi1: float) -> tuple[float, float]:
     return b.l1 * np.cos(phi1), b.l1 * np.sin(phi1)
 
 
-@kernel
+@inline_kernel
+def angles_trig(phi1: float, phi2: float) -> tuple[float, float, float, float]:
+    """(sin phi1, cos phi1, sin alpha, cos alpha), alpha = pi - phi1 - phi2: all that the
+    positions, velocities and equations of motion need of the angles, computed once per
+    evaluation by the integrator (the ``_trig`` functions take them)."""
+    al = np.pi - phi1 - phi2
+    return np.sin(phi1), np.cos(phi1), np.sin(al), np.cos(al)
+
+
+@inline_kernel
 def body2_point(b: Body, phi1: float, phi2: float, r: float) -> tuple[float, float]:
     """m, the point of body 2 at distance r from the shoulder: (2) for r = a2, (4) for r = l2."""
-    al = np.pi - phi1 - phi2
-    return b.l1 * np.cos(phi1) + r * np.cos(al), b.l1 * np.sin(phi1) - r * np.sin(al)
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    return body2_point_trig(b, sin1, cos1, sina, cosa, r)
 
 
-@kernel
+@inline_kernel
+def body2_point_trig(
+    b: Body, sin1: float, cos1: float, sina: float, cosa: float, r: float
+) -> tuple[float, float]:
+    """m, ``body2_point`` from sin/cos of phi1 and alpha."""
+    return b.l1 * cos1 + r * cosa, b.l1 * sin1 - r * sina
+
+
+@inline_kernel
 def body2_point_velocity(
     b: Body, phi1: float, dphi1: float, phi2: float, dphi2: float, r: float
 ) -> tuple[float, float]:
     """m/s, time derivative of ``body2_point``."""
-    al = np.pi - phi1 - phi2
+    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
+    return body2_point_velocity_trig(b, sin1, cos1, sina, cosa, dphi1, dphi2, r)
+
+
+@inline_kernel
+def body2_point_velocity_trig(
+    b: Body, sin1: float, cos1: float, sina: float, cosa: float, dphi1: float, dphi2: float,
+    r: float,
+) -> tuple[float, float]:  # fmt: skip
+    """m/s, ``body2_point_velocity`` from sin/cos of phi1 and alpha."""
     dal = -(dphi1 + dphi2)
-    dx = -b.l1 * np.sin(phi1) * dphi1 - r * np.sin(al) * dal
-    dy = b.l1 * np.cos(phi1) * dphi1 - r * np.cos(al) * dal
+    dx = -b.l1 * sin1 * dphi1 - r * sina * dal
+    dy = b.l1 * cos1 * dphi1 - r * cosa * dal
     return dx, dy
 
 
-@kernel
+@inline_kernel
 def body2_point_acceleration_trig(
     b: Body,
     sin1: float,
@@ -65,13 +91,13 @@ def body2_point_acceleration_trig(
     return ddx, ddy
 
 
-@kernel
+@inline_kernel
 def hand_position(b: Body, phi1: float, phi2: float) -> tuple[float, float]:
     """m, the hand l_2 = (x, y), (4) and the text under (24)."""
     return body2_point(b, phi1, phi2, b.l2)
 
 
-@kernel
+@inline_kernel
 def hand_velocity(
     b: Body, phi1: float, dphi1: float, phi2: float, dphi2: float
 ) -> tuple[float, float]:
@@ -79,7 +105,23 @@ def hand_velocity(
     return body2_point_velocity(b, phi1, dphi1, phi2, dphi2, b.l2)
 
 
-@kernel
+@inline_kernel
+def hand_position_trig(
+    b: Body, sin1: float, cos1: float, sina: float, cosa: float
+) -> tuple[float, float]:
+    """m, ``hand_position`` from sin/cos of phi1 and alpha."""
+    return body2_point_trig(b, sin1, cos1, sina, cosa, b.l2)
+
+
+@inline_kernel
+def hand_velocity_trig(
+    b: Body, sin1: float, cos1: float, sina: float, cosa: float, dphi1: float, dphi2: float
+) -> tuple[float, float]:
+    """m/s, ``hand_velocity`` from sin/cos of phi1 and alpha."""
+    return body2_point_velocity_trig(b, sin1, cos1, sina, cosa, dphi1, dphi2, b.l2)
+
+
+@inline_kernel
 def hand_acceleration(
     b: Body, phi1: float, dphi1: float, ddphi1: float, phi2: float, dphi2: float, ddphi2: float
 ) -> tuple[float, float]:
@@ -90,7 +132,7 @@ def hand_acceleration(
     )
 
 
-@kernel
+@inline_kernel
 def centre_of_mass_accelerations_trig(
     b: Body,
     sin1: float,

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from fallenv.core.rows import as_flag
-from fallenv.physics.paper.integrator import Drive, evaluate
+from fallenv.physics.paper.integrator import Drive, arm_of, evaluate
 from fallenv.physics.paper.kinematics import hand_acceleration, hand_position, hand_velocity
 from fallenv.physics.paper.scenario import Scenario, initial_row, prescribed_drive_spec
 from fallenv.physics.paper.state import Field, PhysicalState, in_contact, physical_state
@@ -70,12 +70,13 @@ def reference(
     torque = torque or (lambda t, s: 0.0)
     s = row[[Field.PHI1, Field.DPHI1, Field.PHI2, Field.DPHI2]].copy()
     t, contact, x0 = float(row[Field.T]), bool(in_contact(row)), float(row[Field.X0])
+    arm = arm_of(row)
     peak, peak_t, touchdown = 0.0, math.nan, math.nan
     events: list[tuple[float, bool]] = []
 
     def full(t, s, contact, x0):
         ddphi1, ddphi2, fx, fy, _, _, phi2, dphi2 = evaluate(
-            m, drive, row, t, s[0], s[1], s[2], s[3], float(torque(t, s)), contact, x0
+            m, drive, arm, t, s[0], s[1], s[2], s[3], float(torque(t, s)), contact, x0
         )
         return ddphi1, ddphi2, fx, fy, phi2, dphi2
 

@@ -6,11 +6,11 @@ The published numbers (Hurley 1995; Gill et al. 2020, AAOS) are shared with othe
 
 from __future__ import annotations
 
-from fallenv.core.jit import kernel
+from fallenv.core.jit import inline_kernel
 from fallenv.core.physiology import MAX_TORQUE, RANGE_OF_MOTION_DEG, STOP_DAMPING, STOP_STIFFNESS
 
 
-@kernel
+@inline_kernel
 def stop_torque(
     phi2: float, dphi2: float, low: float, high: float, stiffness: float, damping: float
 ) -> float:
