@@ -240,3 +240,27 @@ def test_the_largest_physics_dt_gives_the_same_fall():
             infos = [_landing(v0=v0, ground_damping=b, physics_dt=dt) for dt in (5e-3, 2e-4)]
             assert infos[0]["peak_force_y"] == pytest.approx(infos[1]["peak_force_y"], rel=1e-3)
             assert infos[0]["arrested"] == infos[1]["arrested"]
+
+
+def test_reset_draws_are_numpys_uniform_to_the_bit():
+    # A reset draws with uniform(rng, low, high), not rng.uniform: the same doubles, so that a
+    # seed's scenarios are those numpy's scalar uniform gives, degenerate bounds included.
+    from fallenv.envs.arguments import uniform
+
+    a, b = np.random.default_rng(7), np.random.default_rng(7)
+    bounds = [(0.0, 1.5), (5000.0, 25000.0), (400.0, 2000.0), (3.0, 3.0), (-1e-3, 97.0)]
+    for i in range(5000):
+        low, high = bounds[i % len(bounds)]
+        assert uniform(a, low, high) == b.uniform(low, high)
+
+
+def test_new_rows_are_fresh_and_start_with_nan_times():
+    from fallenv.physics.paper.state import Field, new_row
+
+    first = new_row(phi1=1.2, lam=9.0)
+    first[Field.T] = 5.0
+    second = new_row()
+    assert second[Field.T] == 0.0 and second[Field.PHI1] == 0.0  # the template is untouched
+    assert first[Field.PHI1] == 1.2 and first[Field.LAM] == 9.0
+    assert np.isnan(second[Field.TOUCHDOWN_TIME]) and np.isnan(second[Field.PEAK_TIME])
+    assert second.flags.writeable and len(new_row(len(Field) + 3)) == len(Field) + 3

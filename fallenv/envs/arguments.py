@@ -482,11 +482,18 @@ def draw_range(
     when ``option`` replaces it, so that one seed draws the same sequence whatever the options),
     then from ``option`` (a number or a range, checked) if it is given; None without bounds or
     option."""
-    drawn = rng.uniform(*bounds) if bounds is not None else None
+    drawn = uniform(rng, *bounds) if bounds is not None else None
     if option is not None:
         low, high = argument.stored(option)
-        drawn = rng.uniform(low, high) if low != high else low
+        drawn = uniform(rng, low, high) if low != high else low
     return drawn
+
+
+def uniform(rng: np.random.Generator, low: float, high: float) -> float:
+    """``rng.uniform(low, high)`` to the bit, for finite bounds: numpy's own formula,
+    low + (high - low) x ``rng.random()``, which draws the same double (tested), at a third of
+    the cost of the scalar ``uniform`` call (an episode's reset draws six)."""
+    return low + (high - low) * rng.random()
 
 
 def draw_choice(rng: np.random.Generator, argument: Argument, value: Any, option: Any) -> Any:

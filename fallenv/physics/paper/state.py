@@ -11,6 +11,7 @@ comparing floats in place.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,10 +75,17 @@ _NAN_INDICES = [_INDEX[name] for name in _NAN_AT_START]
 
 def new_row(size: int = ROW_SIZE, **values: float) -> np.ndarray:
     """A fresh row at t = 0: the given fields set by name, times NaN, everything else zero."""
+    row = _blank_row(size).copy()
+    if values:
+        row[[_INDEX[name] for name in values]] = tuple(values.values())
+    return row
+
+
+@functools.cache
+def _blank_row(size: int) -> np.ndarray:
     row = np.zeros(size)
     row[_NAN_INDICES] = np.nan
-    for name, value in values.items():
-        row[_INDEX[name]] = value
+    row.flags.writeable = False
     return row
 
 
