@@ -11,6 +11,12 @@ control step); both under random actions, v0 in [0, 1].
 - ``--busy N`` starts N processes that keep a core busy each (a second training run, a
   notebook), measures under that load, and ends them; each batch size is then also measured on
   one thread, and its rate on the default threads is given as a share of that one-thread rate.
+- ``--against PATH`` measures this checkout's batched steps on one thread against another's
+  (``PATH`` holds its ``fallenv`` package, e.g. ``git worktree add ../old HEAD~1``): two worker
+  processes, one per checkout, step the same batch in alternating short chunks, and the ratio
+  of each pair of neighbouring chunks is taken, so that the machine's drift (this 2-core
+  machine's rates move by a factor 1.5 from one run to the next) cancels; with ``--busy N``,
+  under load.
 - ``--stress STEPS`` steps that many random-action steps of batches drawn over the whole
   accepted space of scenarios (v0, lam, k, b, both grounds, every physics_dt) and counts errors.
 """
@@ -25,6 +31,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 import gymnasium as gym
 import numba
@@ -157,6 +164,99 @@ def speed(repeats: int, steps: int, busy: int) -> str:
     return "\n".join(lines)
 
 
+AGAINST_CASES = (
+    ("ForwardFall-v0", 64, 100),
+    ("ForwardFall-v0", 1024, 8),
+    ("ForwardFallElbow-v0", 64, 50),
+    ("ForwardFallElbow-v0", 256, 12),
+)
+"""(environment, batch size, steps per chunk) of ``--against``: chunks of about 0.1 s."""
+
+_WORKER = r"""
+import sys, time
+import numpy as np
+import gymnasium as gym
+import fallenv
+import numba
+numba.set_num_threads(1)
+env_id, n, steps = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
+kw = {"control_dt": 0.01, "physics_dt": 0.002} if env_id == "ForwardFallElbow-v0" else {}
+venv = gym.make_vec(env_id, num_envs=n, v0=(0.0, 1.0), **kw)
+rng = np.random.default_rng(0)
+actions = rng.uniform(-1, 1, size=(16, *venv.action_space.shape)).astype(np.float32)
+venv.reset(seed=0)
+for k in range(10):
+    venv.step(actions[k % 16])
+print("ready", flush=True)
+k = 0
+for _ in sys.stdin:
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        venv.step(actions[k % 16])
+        k += 1
+    print(steps * n / (time.perf_counter() - t0), flush=True)
+"""
+"""One checkout's side of ``--against``: only ``import fallenv`` and ``gym.make_vec``, so that
+it runs on any earlier checkout too (``ELBOW_STEPS`` and the bench's actions, as above)."""
+
+
+def _worker(package_root: Path, env_id: str, n: int, steps: int) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(package_root), NUMBA_NUM_THREADS="1")
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _WORKER, env_id, str(n), str(steps)], stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE, text=True, env=env, cwd=package_root,
+    )  # fmt: skip
+    if proc.stdout is None or proc.stdout.readline().strip() != "ready":
+        proc.kill()
+        raise RuntimeError(f"the bench worker for {package_root} did not start ({env_id})")
+    return proc
+
+
+def _chunk(proc: subprocess.Popen) -> float:
+    assert proc.stdin is not None and proc.stdout is not None
+    proc.stdin.write("go\n")
+    proc.stdin.flush()
+    return float(proc.stdout.readline())
+
+
+def against(peer: Path, pairs: int, busy: int) -> str:
+    """The ``--against`` table (markdown): this checkout (B) against ``peer`` (A)."""
+    here = Path(fallenv.__file__).resolve().parent.parent
+    lines = [
+        f"this checkout ({here.name}) against {peer}; one numba thread each; {pairs} pairs of "
+        f"alternating chunks per case; {busy} busy process(es)",
+        "",
+        "| case | A steps/s (median) | B steps/s (median) | B / A: median of pairs [IQR] |",
+        "|---|---:|---:|---:|",
+    ]
+    with busy_processes(busy), Stage("bench: pairs", total=pairs * len(AGAINST_CASES)) as bar:
+        for env_id, n, steps in AGAINST_CASES:
+            procs = [_worker(peer, env_id, n, steps), _worker(here, env_id, n, steps)]
+            try:
+                a, b = [], []
+                for i in range(pairs):
+                    # alternate who goes first, so that neither always meets the other's wake
+                    if i % 2 == 0:
+                        a.append(_chunk(procs[0]))
+                        b.append(_chunk(procs[1]))
+                    else:
+                        b.append(_chunk(procs[1]))
+                        a.append(_chunk(procs[0]))
+                    bar.advance()
+            finally:
+                for proc in procs:
+                    proc.kill()
+                    proc.wait()
+            ratios = [y / x for x, y in zip(a, b, strict=True)]
+            q1, _, q3 = statistics.quantiles(ratios, n=4)
+            lines.append(
+                f"| {env_id} (make_vec, {n} envs, 1 thread) | {statistics.median(a):,.0f} | "
+                f"{statistics.median(b):,.0f} | {statistics.median(ratios):.3f} "
+                f"[{q1:.3f}, {q3:.3f}] |"
+            )
+    return "\n".join(lines)
+
+
 def stress(total_steps: int, num_envs: int = 256, seed: int = 0) -> str:
     """Random actions over the whole accepted space; the errors counted, not raised."""
     full = {
@@ -198,6 +298,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=5000, help="steps per single-env run")
     parser.add_argument("--busy", type=int, default=0, metavar="N", help="competing processes")
     parser.add_argument("--stress", type=int, default=0, metavar="STEPS", help="stress test")
+    parser.add_argument(
+        "--against",
+        default=None,
+        metavar="PATH",
+        help="another checkout (the folder holding its fallenv package)",
+    )
+    parser.add_argument("--pairs", type=int, default=30, help="chunk pairs per case (--against)")
     args = parser.parse_args(argv)
     for name in ("repeats", "steps"):
         if getattr(args, name) < 1:
@@ -206,8 +313,16 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"--stress must be >= 0 (0: no stress test), got {args.stress}")
     if args.busy < 0 or args.busy > 4 * (os.cpu_count() or 1):
         parser.error("--busy must be between 0 and 4 x the number of cores")
+    if args.pairs < 2:
+        parser.error(f"--pairs must be >= 2, got {args.pairs}")
     if args.stress:
         print(stress(args.stress))
+        return 0
+    if args.against is not None:
+        peer = Path(args.against).expanduser().resolve()
+        if not (peer / "fallenv" / "__init__.py").is_file():
+            parser.error(f"--against must be a folder holding a fallenv package, got {peer}")
+        print(against(peer, args.pairs, args.busy))
         return 0
     print(speed(args.repeats, args.steps, args.busy))
     return 0

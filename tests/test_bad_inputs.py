@@ -3,6 +3,8 @@ asked: each is now an error that names it (or, for a 0-d array, the number it ho
 
 from __future__ import annotations
 
+import re
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -191,3 +193,33 @@ def test_a_bad_figure_configuration_is_named_before_any_simulation(tmp_path, tex
     path.write_text(text)
     with pytest.raises(ValueError, match=match):
         load_config(path)
+
+
+@pytest.mark.parametrize(
+    ("argv", "match"),
+    [(["--against", "/nonexistent-checkout"], "--against must be a folder holding a fallenv"),
+     (["--against", ".", "--pairs", "1"], "--pairs must be >= 2")],
+)  # fmt: skip
+def test_bench_against_refuses_what_it_cannot_compare(argv, match, capsys):
+    from fallenv import bench
+
+    with pytest.raises(SystemExit):
+        bench.main(argv)
+    assert match in capsys.readouterr().err
+
+
+def test_bench_against_pairs_two_checkouts(monkeypatch):
+    # This checkout against itself, one small case: both workers start, alternate, report.
+    from pathlib import Path
+
+    from fallenv import bench
+
+    monkeypatch.setattr(bench, "AGAINST_CASES", (("ForwardFall-v0", 4, 3),))
+    here = Path(bench.__file__).resolve().parent.parent
+    table = bench.against(here, pairs=3, busy=0)
+    row = table.splitlines()[-1].split("|")
+    assert "ForwardFall-v0 (make_vec, 4 envs, 1 thread)" in row[1]
+    a, b = (float(x.replace(",", "")) for x in row[2:4])
+    assert a > 0 and b > 0
+    ratio, q1, q3 = (float(x) for x in re.findall(r"[\d.]+", row[4]))
+    assert q1 <= ratio <= q3  # the median of the pairs' ratios inside its quartiles
