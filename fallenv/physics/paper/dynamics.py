@@ -165,18 +165,13 @@ def prescribed_drive_trig(
     return _solve2(p1 - r1, q1 - r1, p2 - r2, q2 - r2, -r1, -r2)
 
 
-@kernel
-def acceleration_response(
-    m: Model,
-    prescribed: bool,
-    phi1: float,
-    dphi1: float,
-    phi2: float,
-    dphi2: float,
-    forces: bool = True,
-    torque: bool = True,
-) -> tuple[float, float, float, float, float]:
-    """How the accelerations respond to the loads at a state: the derivatives
+@inline_kernel
+def acceleration_response_trig(
+    m: Model, prescribed: bool, sin1: float, cos1: float, sina: float, cosa: float,
+    dphi1: float, dphi2: float, forces: bool = True, torque: bool = True,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """How the accelerations respond to the loads at a state given by sin/cos of phi1 and alpha
+    (``angles_trig``) and the rates: the derivatives
     (d phi1''/d F_x, d phi1''/d F_y, d phi2''/d F_x, d phi2''/d F_y, d phi2''/d M2z).
 
     (14)-(15) are affine in (phi1'', phi2'', M2z, F_x, F_y), so these are exact, whatever the
@@ -184,18 +179,6 @@ def acceleration_response(
     ``torque`` False skip what is not needed (zeros). The integrator uses them for the hand's and
     the shoulder's effective inertia, which bound its stable step.
     """
-    sin1, cos1, sina, cosa = angles_trig(phi1, phi2)
-    return acceleration_response_trig(
-        m, prescribed, sin1, cos1, sina, cosa, dphi1, dphi2, forces, torque
-    )
-
-
-@inline_kernel
-def acceleration_response_trig(
-    m: Model, prescribed: bool, sin1: float, cos1: float, sina: float, cosa: float,
-    dphi1: float, dphi2: float, forces: bool = True, torque: bool = True,
-) -> tuple[float, float, float, float, float]:  # fmt: skip
-    """``acceleration_response`` from sin/cos of phi1 and alpha (``angles_trig``)."""
     r1, r2 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 0.0, dphi2, 0.0, 0.0, 0.0, 0.0)
     d1 = _residuals_trig(m, sin1, cos1, sina, cosa, dphi1, 1.0, dphi2, 0.0, 0.0, 0.0, 0.0)
     a1x = a1y = a2x = a2y = a2t = 0.0
