@@ -8,6 +8,7 @@ immutable record the compiled kernels take (numba cannot take dataclasses).
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -77,8 +78,14 @@ class BodyParameters:
         return self.mass * self.g
 
     def record(self) -> Body:
-        """The kernels' ``Body`` record of these parameters."""
-        return Body(**{f: float(getattr(self, f)) for f in Body._fields})
+        """The kernels' ``Body`` record of these parameters (made once per parameter set: an
+        episode's reset asks for it)."""
+        return _record(self)
+
+
+@functools.lru_cache(maxsize=64)
+def _record(body: BodyParameters) -> Body:
+    return Body(**{f: float(getattr(body, f)) for f in Body._fields})
 
 
 class Body(NamedTuple):

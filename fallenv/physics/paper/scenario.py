@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 
@@ -16,7 +15,6 @@ from fallenv.physics.paper.integrator import Drive, refresh_loads
 from fallenv.physics.paper.parameters import (
     DYNAMICS,
     PAPER,
-    Body,
     BodyParameters,
     Ground,
     GroundParameters,
@@ -148,12 +146,6 @@ def initial_row(scenario: Scenario, drive: Drive, *, lean: float = 0.0) -> np.nd
     return row
 
 
-@functools.lru_cache(maxsize=16)
-def _record(body: BodyParameters) -> Body:
-    """``body.record()``, made once per body (a frozen dataclass): an episode's reset needs it."""
-    return body.record()
-
-
 def fill_initial_row(
     row: np.ndarray,
     body: BodyParameters,
@@ -172,7 +164,7 @@ def fill_initial_row(
     implies; in the torque drive the arm starts at rest. A row longer than ``ROW_SIZE`` (a
     task's) has its further fields zeroed.
     """
-    b = _record(body)
+    b = body.record()
     values = {
         "phi1": INITIAL_PHI1 - lean,
         "dphi1": initial_dphi1(v0, body),
