@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import json
 import math
+import os
 import subprocess
 import sys
 import sysconfig
@@ -11,11 +13,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+import yaml
 from gymnasium.wrappers import TimeAwareObservation
 
 import fallenv  # noqa: F401
 from fallenv.envs.paper import RESET_OPTIONS
 from fallenv.envs.sb3 import ForwardFallSB3VecEnv
+from fallenv.reproduce import load_config
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -108,7 +112,12 @@ def test_reset_options_are_public():
 @pytest.mark.slow
 def test_an_installed_wheel_runs_fallenv_reproduce(tmp_path):
     """The wheel holds the package and its data: fallenv-reproduce works from it (built from a
-    copy of the checkout, as setuptools builds in the source tree)."""
+    copy of the checkout, as setuptools builds in the source tree).
+
+    The script runs one short curve with ``NUMBA_DISABLE_JIT=1``: numba keys its cache on a
+    kernel's source path, so from the wheel's copy every kernel would compile cold (45 s of
+    this suite's time for what every other test compiles and checks); the packaged
+    ``paper_figures.yaml`` is read and checked from the wheel as the default configuration."""
     import shutil
 
     source = tmp_path / "source"
@@ -145,10 +154,22 @@ def test_an_installed_wheel_runs_fallenv_reproduce(tmp_path):
         cwd=work, check=True, capture_output=True, text=True,
     )  # fmt: skip
     assert found.stdout.startswith(str(site)), found.stdout
+    packaged = subprocess.run(
+        [python, "-c", "import json, fallenv.reproduce as r; print(json.dumps(r.load_config()))"],
+        cwd=work, check=True, capture_output=True, text=True,
+    )  # fmt: skip
+    assert json.loads(packaged.stdout) == load_config()  # the checkout's figures, from the wheel
+    one_curve = {"defaults": {"arm_angle_deg": 13.5, "v0": 0.0, "lam": 4.0,
+                              "ground_stiffness": 16000.0, "ground_damping": 1000.0},
+                 "figures": {"fig4": {"title": "one curve", "layout": "histories_and_peaks",
+                                      "t_max": 1.6, "panels": [{"label": "a", "fixed": {},
+                                                                "curves": [{}]}]}}}  # fmt: skip
+    (work / "one.yaml").write_text(yaml.safe_dump(one_curve))
     script = site / "bin" / "fallenv-reproduce"  # the wheel's console script
     out = subprocess.run(
-        [python, str(script), "--out", "figs"], cwd=work, capture_output=True, text=True,
-        timeout=600,
+        [python, str(script), "--out", "figs", "--config", "one.yaml"], cwd=work,
+        capture_output=True, text=True, timeout=600, env={**os.environ, "NUMBA_DISABLE_JIT": "1"},
     )  # fmt: skip
     assert out.returncode == 0, out.stderr[-2000:]
-    assert (work / "figs" / "paper_figures.csv").is_file()
+    rows = (work / "figs" / "paper_figures.csv").read_text().splitlines()
+    assert len(rows) == 2 and (work / "figs" / "fig4.png").is_file()

@@ -348,7 +348,11 @@ def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, m
     import agents.optimal
 
     kwargs = {
-        "optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8, fine_iterations=10)}
+        "optimal": {
+            "cem": CEMConfig(
+                population=8, iterations=1, n_knots=8, fine_population=8, fine_iterations=2
+            )
+        }
     }
 
     def envelope(name: str, cache: str, **kw) -> list[dict]:
