@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.optimal import as_played, episode_returns, step_times
+from agents.optimal import CEMConfig, as_played, episode_returns, step_times
 from fallenv.envs import ForwardFallEnv
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
@@ -103,3 +103,38 @@ def test_bad_arguments_are_usage_errors(argv, capsys):
         blind_bound.main(argv)
     assert e.value.code == 2
     assert argv[0] in capsys.readouterr().err
+
+
+TINY = blind_bound.Budget(
+    optimum=CEMConfig(population=6, iterations=1, n_knots=6, fine_population=4, fine_iterations=1),
+    refit_iterations=1, refit_population=4, joint_stages=1, joint_iterations=2, joint_population=4,
+)  # fmt: skip
+
+
+def test_each_fall_start_draws_its_own_stream_and_the_grounds_are_shared():
+    starts = [(0.15, "paper", True), (0.35, "paper", True), (0.15, "consistent", False)]
+    tasks = blind_bound.fall_starts(starts, 2, 3, TINY)
+    assert [(t.v0, t.dynamics, t.adhesive) for t in tasks] == starts
+    assert all(t.soft_grounds == tasks[0].soft_grounds and t.grounds == tasks[0].grounds
+               for t in tasks)  # fmt: skip
+    states = [t.seed.generate_state(4).tolist() for t in tasks]
+    assert len({tuple(s) for s in states}) == 3  # one stream per start
+    # a start's stream and grounds do not depend on the starts after it
+    first = blind_bound.fall_starts(starts[:1], 2, 3, TINY)[0]
+    assert first.seed.generate_state(4).tolist() == states[0]
+    assert first.grounds == tasks[0].grounds
+
+
+@pytest.mark.slow
+def test_a_two_worker_cluster_finds_the_serial_bound_bit_for_bit():
+    distributed = pytest.importorskip("distributed")
+    from train.common.cluster import Engine
+
+    tasks = blind_bound.fall_starts([(0.15, "paper", True), (0.35, "consistent", False)], 1, 2,
+                                    TINY)  # fmt: skip
+    serial = blind_bound.run_starts(Engine("serial"), tasks)
+    assert all(np.isfinite(r["median_ratio"]) and len(r["lines"]) == 3 for r in serial)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as started:  # fmt: skip
+        remote = blind_bound.run_starts(Engine(started.scheduler_address), tasks)
+    assert remote == serial

@@ -1,6 +1,7 @@
 """How close to the per-fall optimum can a policy come that does not see the ground?
 
     python train/blind_bound.py [--v0 0.15 0.35] [--grounds 8] [--out runs/blind_bound]
+                                [--cluster ADDRESS]
 
 Before the hands touch down nothing of the ground acts on the body, so a policy that does not
 observe the ground plays the same torque history until touchdown on every ground: for one fall
@@ -43,7 +44,7 @@ from fallenv.envs.batch import FallBatch
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField
-from fallenv.progress import Stage
+from train.common.cluster import ClusterError, Engine
 from train.common.config import RUNS
 from train.common.scenarios import GROUNDS, draw_ground
 
@@ -61,6 +62,21 @@ NOISE_KNOTS = CEMConfig().n_knots
 JOINT_STAGES = 2
 """Stages of the joint search, 40 iterations each (on one fall start a third stage moved the
 median ratio by 4e-3, a fourth by 3e-4)."""
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What one fall start's search spends: each ground's own optimum (``optimum``), the
+    suffix refit from each ground's prefix (CEM, ``refit_iterations`` x ``refit_population``),
+    then ``joint_stages`` stages of the joint search (``joint_iterations`` x
+    ``joint_population`` each). The defaults are the README's."""
+
+    optimum: CEMConfig = OPTIMUM
+    refit_iterations: int = 15
+    refit_population: int = 32
+    joint_stages: int = JOINT_STAGES
+    joint_iterations: int = 40
+    joint_population: int = 48
 
 
 @dataclass(frozen=True)
@@ -210,32 +226,35 @@ def bound(
     adhesive: bool,
     soft_grounds: list[tuple[float, float]],
     grounds: list[tuple[float, float]],
-    cem: CEMConfig,
+    budget: Budget,
     rng: np.random.Generator,
-    log=print,
 ) -> dict:
-    """The search for one fall start; a result row."""
+    """The search for one fall start; a result row (``lines``: what each start found)."""
     kb = list(soft_grounds) + list(grounds)
     scenarios = [Scenario(v0=v0, ground_stiffness=k, ground_damping=b, dynamics=dynamics,
                           adhesive=adhesive) for k, b in kb]  # fmt: skip
     soft = np.arange(len(kb)) < len(soft_grounds)
-    plans = optimise(config, scenarios, cem)
+    plans = optimise(config, scenarios, budget.optimum)
     optimum = np.array([-p.episode_return for p in plans])
     own = np.stack([p.knots for p in plans])
     opt_ep = shared_prefix_episodes(config, scenarios, own, own[:, None].repeat(len(kb), 1))
     optimum_arrests = np.array([opt_ep.arrested[g, g] for g in range(len(kb))])
-    starts = []
+    starts, lines = [], []
     for j in range(len(kb)):  # the prefix of ground j's optimum, suffixes refitted
-        suffix, ep = refit_suffixes(config, scenarios, own[j], own, optimum, rng)
+        suffix, ep = refit_suffixes(config, scenarios, own[j], own, optimum, rng,
+                                    budget.refit_iterations, budget.refit_population)  # fmt: skip
         starts.append((float(objective(ep, optimum, soft)[0]), j, suffix, ep))
-        log(f"  start from ground {j} ({'soft' if soft[j] else 'stiff/damped'} "
+        lines.append(f"  start from ground {j} ({'soft' if soft[j] else 'stiff/damped'} "
             f"k={kb[j][0]:.0f} b={kb[j][1]:.0f}): soft arrested "
             f"{int(ep.arrested[0, soft].sum())}/{int(soft.sum())}, median ratio "
             f"{np.median(ep.cost[0, ~soft] / optimum[~soft]):.3f}")  # fmt: skip
     _, j, suffix, _ = min(starts, key=lambda s: s[0])
     prefix = own[j]
-    for _ in range(JOINT_STAGES):  # each stage restarts the spread
-        prefix, suffix, ep = joint_search(config, scenarios, prefix, suffix, optimum, soft, rng)
+    for _ in range(budget.joint_stages):  # each stage restarts the spread
+        prefix, suffix, ep = joint_search(
+            config, scenarios, prefix, suffix, optimum, soft, rng, budget.joint_iterations,
+            budget.joint_population,
+        )  # fmt: skip
     ratio = ep.cost[0] / optimum
     blind_best = min((s for s in starts if not soft[s[1]]), key=lambda s: s[0], default=None)
     return {
@@ -254,6 +273,7 @@ def bound(
         "best_stiff_prefix_soft_arrested": (
             int(blind_best[3].arrested[0, soft].sum()) if blind_best else -1
         ),
+        "lines": lines,
     }
 
 
@@ -283,6 +303,48 @@ def markdown(rows: list[dict], n_soft: int, n_grounds: int, seconds: float) -> s
     return "\n".join(lines) + "\n"
 
 
+@dataclass(frozen=True)
+class FallStart:
+    """The search of one fall start (``bound``) as a task that pickles: it runs here or on a
+    Dask worker (``train.common.cluster``) with the same result, from its own random stream."""
+
+    v0: float
+    dynamics: str
+    adhesive: bool
+    soft_grounds: list[tuple[float, float]]
+    grounds: list[tuple[float, float]]
+    budget: Budget
+    seed: np.random.SeedSequence
+
+    def run(self) -> dict:
+        config = EnvConfig.from_kwargs(**ENV_KWARGS)
+        return bound(config, self.v0, self.dynamics, self.adhesive, self.soft_grounds,
+                     self.grounds, self.budget, np.random.default_rng(self.seed))  # fmt: skip
+
+
+def _run_start(task: FallStart) -> dict:
+    return task.run()
+
+
+def fall_starts(
+    starts: list[tuple[float, str, bool]], n_soft: int, n_grounds: int, budget: Budget,
+    seed: int = SEED,
+) -> list[FallStart]:  # fmt: skip
+    """The tasks of ``starts`` ((v0, dynamics, adhesive) each): the grounds drawn from ``seed``
+    first, then each start's search stream spawned from it, so that a start's result depends
+    neither on where it runs nor on the other starts."""
+    rng = np.random.default_rng(seed)
+    soft_grounds, grounds = fall_start_grounds(rng, n_soft, n_grounds)
+    streams = np.random.SeedSequence(seed).spawn(len(starts))
+    return [FallStart(v0, dynamics, adhesive, soft_grounds, grounds, budget, stream)
+            for (v0, dynamics, adhesive), stream in zip(starts, streams, strict=True)]  # fmt: skip
+
+
+def run_starts(engine: Engine, tasks: list[FallStart], done=None) -> list[dict]:
+    """Every fall start's row, the starts spread over ``engine``'s workers."""
+    return engine.map(_run_start, tasks, "blind bound: fall starts", unit="start", done=done)
+
+
 def main(argv: list[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--v0", type=float, nargs="+", default=[0.15, 0.35],
@@ -294,38 +356,46 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--grounds", type=int, default=8,
                    help="stiff-or-damped grounds per fall start (default 8)")  # fmt: skip
     p.add_argument("--out", type=Path, default=RUNS / "blind_bound", help="output folder")
+    p.add_argument("--cluster", default=None, metavar="ADDRESS",
+                   help="where the fall starts run: local (default, or $DASK_SCHEDULER_ADDRESS), "
+                        "serial, tcp://HOST:PORT or a Dask scheduler file")  # fmt: skip
     args = p.parse_args(argv)
+    try:
+        engine = Engine(args.cluster)
+    except ClusterError as e:
+        p.error(str(e))
     for v0 in args.v0:
         if not 0.0 <= v0 <= 1.5:
             p.error(f"--v0: each must be in [0, 1.5] m/s (the envelope), got {v0}")
     if args.soft < 1 or args.grounds < 1:
         p.error("--soft and --grounds: at least 1 each")
-    config = EnvConfig.from_kwargs(**ENV_KWARGS)
-    rng = np.random.default_rng(SEED)
-    soft_grounds, grounds = fall_start_grounds(rng, args.soft, args.grounds)
     args.out.mkdir(parents=True, exist_ok=True)
-    rows, t0 = [], time.time()
+    t0 = time.time()
     starts = [(v0, dynamics, a == "true") for v0 in args.v0 for dynamics in args.dynamics
               for a in args.adhesive]  # fmt: skip
-    with Stage("blind bound: fall starts", total=len(starts), unit="start") as bar:
-        for v0, dynamics, adhesive in starts:
-            bar.write(f"v0 = {v0} m/s, {dynamics}, adhesive {adhesive}")
-            rows.append(bound(config, v0, dynamics, adhesive, soft_grounds, grounds,
-                              OPTIMUM, rng, log=bar.write))  # fmt: skip
-            r = rows[-1]
-            bar.write(f"  shared prefix: soft arrested {r['soft_arrested']}/{args.soft}, median "
-                      f"ratio {r['median_ratio']:.3f} [{r['min_ratio']:.3f}, "
-                      f"{r['max_ratio']:.3f}] ({time.time() - t0:.0f} s)")  # fmt: skip
-            bar.advance()
+    tasks = fall_starts(starts, args.soft, args.grounds, Budget())
+
+    def report(i: int, r: dict) -> None:
+        print("\n".join([f"v0 = {r['v0']} m/s, {r['dynamics']}, adhesive {r['adhesive']}",
+                         *r["lines"], f"  shared prefix: soft arrested {r['soft_arrested']}/"
+                         f"{args.soft}, median ratio {r['median_ratio']:.3f} "
+                         f"[{r['min_ratio']:.3f}, {r['max_ratio']:.3f}] "
+                         f"({time.time() - t0:.0f} s)"]), flush=True)  # fmt: skip
+
+    rows = run_starts(engine, tasks, report)
     (args.out / "blind_bound.md").write_text(
         markdown(rows, args.soft, args.grounds, time.time() - t0)
     )
     with open(args.out / "blind_bound.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w = csv.DictWriter(f, fieldnames=[k for k in rows[0] if k != "lines"])
         w.writeheader()
-        w.writerows(rows)
+        w.writerows({k: v for k, v in r.items() if k != "lines"} for r in rows)
     print((args.out / "blind_bound.md").read_text())
 
 
 if __name__ == "__main__":
-    main()
+    # Run as the imported module, so that the tasks' classes pickle by name (a class of
+    # __main__ would be sent by value, and rebuilt on every worker)
+    from train import blind_bound
+
+    blind_bound.main()
