@@ -264,3 +264,18 @@ def test_new_rows_are_fresh_and_start_with_nan_times():
     assert first[Field.PHI1] == 1.2 and first[Field.LAM] == 9.0
     assert np.isnan(second[Field.TOUCHDOWN_TIME]) and np.isnan(second[Field.PEAK_TIME])
     assert second.flags.writeable and len(new_row(len(Field) + 3)) == len(Field) + 3
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{}, {"mode": "baseline", "lam": (5.0, 30.0)}, {"impact_penalty_per_speed": 4.0,
+     "physics_dt": 0.0025, "range_of_motion_deg": (-60.0, 170.0), "max_torque": 150.0}],
+)  # fmt: skip
+def test_the_packed_constants_unpack_to_the_records_field_for_field(kwargs):
+    from fallenv.envs.paper import task as tk
+
+    engine = ForwardFallEnv(**kwargs).engine
+    body, drive, task = tk.unpack(engine.consts)
+    assert (body, drive, task) == (engine.body, engine.drive, engine.task)
+    assert type(drive.prescribed) is bool and type(task.n_sub) is int
+    assert len(engine.consts) == tk.PACKED_SIZE

@@ -62,16 +62,24 @@ def action_vector(action: object, size: int) -> tuple[float, ...]:
 def actions_in_range(actions: object, num_envs: int, size: int = 1) -> np.ndarray:
     """The actions of a batch as float64 in [-1, 1]: shape (num_envs, size), or (num_envs,) for
     size 1 (returned flat then)."""
-    a = real_numbers(actions, "actions")
+    if type(actions) is np.ndarray and actions.dtype.kind == "f":
+        a = actions  # the common case, without the conversions' per-call cost
+    else:
+        a = real_numbers(actions, "actions")
     shapes = ((num_envs, 1), (num_envs,)) if size == 1 else ((num_envs, size),)
     if a.shape not in shapes:
         expected = " or ".join(str(s) for s in shapes)
         raise ValueError(f"actions must have shape {expected}, got shape {a.shape}")
-    if np.isnan(a.sum()):  # one reduction in the common case (inf - inf is NaN too)
+    if np.isnan(
+        np.add.reduce(a, axis=None)
+    ):  # one reduction in the common case (inf - inf is NaN too)
         bad = np.flatnonzero(np.isnan(a.reshape(num_envs, -1)).any(axis=1))
         if bad.size:
             raise ValueError(f"action must not be NaN (environments {bad.tolist()})")
-    return np.clip(a.reshape(num_envs) if size == 1 else a, -1.0, 1.0)
+    # float64 whatever came in (a float32 clipped to +-1 is the same number in float64); the
+    # ufuncs themselves, as np.clip's Python layer cost more than the clipping
+    flat = a.reshape(num_envs) if size == 1 else a
+    return np.minimum(np.maximum(flat, -1.0, dtype=np.float64), 1.0)
 
 
 def seed_list(seed: object, num_envs: int) -> list[int | None]:

@@ -235,6 +235,7 @@ class ForwardFallEngine(Engine):
         self.body: Body = BODY.record()
         self.drive = config.drive()
         self.task = config.task()
+        self.consts = tk.pack(self.body, self.drive, self.task)
         self.body_weight = BODY.weight
         self.label = f"ForwardFall ({config.mode} mode)"
         self._lean = math.radians(config.initial_lean_deg) if config.mode == "action" else 0.0
@@ -262,18 +263,19 @@ class ForwardFallEngine(Engine):
         fill_initial_row(
             row, BODY, self.drive, v0=s.v0, phi0=s.phi0, lam=s.lam,
             ground=Ground(k, k, b, b, s.adhesive), consistent=s.dynamics == "consistent",
-            lean=self._lean,
+            lean=self._lean, loads=False,
         )  # fmt: skip
+        tk.loads_packed(self.consts, row)  # the same loads, without typing two records
 
     def refresh(
         self, row: np.ndarray, params: np.ndarray, obs: np.ndarray, out: np.ndarray
     ) -> None:
-        tk.task_reset(self.body, self.task, row, obs, out)
+        tk.task_reset_packed(self.consts, row, obs, out)
 
     def step(
         self, row: np.ndarray, params: np.ndarray, action: float, obs: np.ndarray, out: np.ndarray
     ) -> None:
-        tk.task_step(self.body, self.drive, self.task, row, action, obs, out)
+        tk.task_step_packed(self.consts, row, action, obs, out)
 
     def step_batch(
         self,
@@ -283,7 +285,7 @@ class ForwardFallEngine(Engine):
         obs: np.ndarray,
         out: np.ndarray,
     ) -> None:
-        tk.task_step_batch(self.body, self.drive, self.task, rows, actions, obs, out)
+        tk.task_step_batch(self.consts, rows, actions, obs, out)
 
     def frame(self, row: np.ndarray, params: np.ndarray, label: str) -> Frame:
         s = physical_state(row)

@@ -17,7 +17,7 @@ import numpy as np
 from fallenv.core.jit import kernel, parallel_kernel, prange
 from fallenv.core.rows import as_flag, flag, layout
 from fallenv.envs.observation import Observation, observation_bounds
-from fallenv.physics.paper.integrator import Drive, advance
+from fallenv.physics.paper.integrator import Drive, advance, refresh_loads
 from fallenv.physics.paper.kinematics import hand_position, hand_velocity
 from fallenv.physics.paper.parameters import Body
 from fallenv.physics.paper.state import PHYSICS_FIELDS, in_contact
@@ -282,16 +282,64 @@ def task_reset(body: Body, task: Task, row: np.ndarray, obs: np.ndarray, out: np
     observation(body, task, row, obs)
 
 
+def pack(body: Body, drive: Drive, task: Task) -> np.ndarray:
+    """The constants of a step as one float64 vector, for the entry kernels below (``unpack``
+    rebuilds the records inside compiled code). Numba types a record argument field by field
+    on every call from Python, about 4 us each: three of them cost more than the physics of a
+    small batch's step, an array costs nothing."""
+    return np.array([*body, *drive, *task], dtype=np.float64)
+
+
+_BODY, _DRIVE = len(Body._fields), len(Drive._fields)
+PACKED_SIZE = _BODY + _DRIVE + len(Task._fields)
+
+
+@kernel
+def unpack(c: np.ndarray) -> tuple[Body, Drive, Task]:
+    """The records of a ``pack`` vector (inside compiled code: a few nanoseconds)."""
+    d, t = _BODY, _BODY + _DRIVE
+    body = Body(c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7], c[8], c[9], c[10])
+    drive = Drive(c[d] > 0.5, c[d + 1], c[d + 2], c[d + 3], c[d + 4])
+    task = Task(c[t], c[t + 1], c[t + 2], int(c[t + 3]), c[t + 4], c[t + 5], c[t + 6],
+                c[t + 7], c[t + 8], c[t + 9], c[t + 10], c[t + 11], c[t + 12])  # fmt: skip
+    return body, drive, task
+
+
+@kernel
+def task_step_packed(
+    consts: np.ndarray, row: np.ndarray, action: float, obs: np.ndarray, out: np.ndarray
+) -> None:
+    """``task_step`` with its constants as a ``pack`` vector (the front ends' entry)."""
+    body, drive, task = unpack(consts)
+    task_step(body, drive, task, row, action, obs, out)
+
+
+@kernel
+def loads_packed(consts: np.ndarray, row: np.ndarray) -> None:
+    """``refresh_loads`` at zero torque (a fresh row's loads) with a ``pack`` vector."""
+    body, drive, _ = unpack(consts)
+    refresh_loads(body, drive, row, 0.0)
+
+
+@kernel
+def task_reset_packed(
+    consts: np.ndarray, row: np.ndarray, obs: np.ndarray, out: np.ndarray
+) -> None:
+    """``task_reset`` with its constants as a ``pack`` vector."""
+    body, _, task = unpack(consts)
+    task_reset(body, task, row, obs, out)
+
+
 @parallel_kernel
 def task_step_batch(
-    body: Body,
-    drive: Drive,
-    task: Task,
+    consts: np.ndarray,
     rows: np.ndarray,
     actions: np.ndarray,
     obs: np.ndarray,
     out: np.ndarray,
 ) -> None:
-    """``task_step`` for every row, in parallel."""
+    """``task_step`` for every row, in parallel (``consts``: a ``pack`` vector)."""
     for i in prange(rows.shape[0]):
+        # Unpacked per row: a record captured by the parallel loop fails numba's parfor lowering.
+        body, drive, task = unpack(consts)
         task_step(body, drive, task, rows[i], actions[i], obs[i], out[i])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -29,6 +30,7 @@ def phi0_from_arm_angle(arm_angle_deg: float, body: BodyParameters | None = None
     return phi0_for_arm(arm_angle_deg, body.l1, body.l2)
 
 
+@functools.lru_cache(maxsize=256)  # an environment's reset asks for the same angle each time
 def phi0_for_arm(arm_angle_deg: float, l1: float, arm_length: float) -> float:
     """rad, ``phi0_from_arm_angle`` for a body 1 of length ``l1`` (m, feet to shoulder) and a
     straight arm of ``arm_length`` (m, shoulder to hand): any model's."""

@@ -157,12 +157,14 @@ def fill_initial_row(
     ground: Ground,
     consistent: bool,
     lean: float,
+    loads: bool = True,
 ) -> None:
     """Write the state at t = 0 into ``row``: phi1 = pi/2 - lean (rad), phi1' from (26) for v0
     (m/s), arms along the body, the scenario's ground and equations, the loads; no validation
     (the environments' reset path). In the prescribed drive phi2'(0) = phi0 lam, as (20)
     implies; in the torque drive the arm starts at rest. A row longer than ``ROW_SIZE`` (a
-    task's) has its further fields zeroed.
+    task's) has its further fields zeroed. ``loads=False`` leaves the load fields zero, for a
+    caller that fills them itself (``refresh_loads`` at zero torque).
     """
     b = body.record()
     values = {
@@ -181,4 +183,5 @@ def fill_initial_row(
         "x0": paper_anchor(b, phi0),
     }
     row[:] = new_row(len(row), **values)
-    refresh_loads(b, drive, row, 0.0)
+    if loads:
+        refresh_loads(b, drive, row, 0.0)
