@@ -70,9 +70,8 @@ def actions_in_range(actions: object, num_envs: int, size: int = 1) -> np.ndarra
     if a.shape not in shapes:
         expected = " or ".join(str(s) for s in shapes)
         raise ValueError(f"actions must have shape {expected}, got shape {a.shape}")
-    if np.isnan(
-        np.add.reduce(a, axis=None)
-    ):  # one reduction in the common case (inf - inf is NaN too)
+    # one reduction in the common case (inf - inf is NaN too)
+    if np.isnan(np.add.reduce(a, axis=None)):
         bad = np.flatnonzero(np.isnan(a.reshape(num_envs, -1)).any(axis=1))
         if bad.size:
             raise ValueError(f"action must not be NaN (environments {bad.tolist()})")

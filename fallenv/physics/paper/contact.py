@@ -12,13 +12,14 @@ if TYPE_CHECKING:
     from fallenv.core.table1 import Body
 
 from fallenv.core.contact import ground_force
-from fallenv.core.jit import kernel
 from fallenv.physics.paper.kinematics import feet_to_hand_distance
 
 
-@kernel
 def paper_anchor(b: Body, phi0: float) -> float:
-    """m, x0 of (22): where the hand touches if the arm is exactly at phi0; b is a ``Body``."""
+    """m, x0 of (22): where the hand touches if the arm is exactly at phi0; b is a ``Body``.
+
+    Plain Python around the compiled distance, called once per reset: as a kernel it took the
+    record, and numba typed the record field by field on every call (a few us per reset)."""
     return feet_to_hand_distance(b.l1, b.l2, phi0)
 
 

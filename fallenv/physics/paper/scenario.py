@@ -9,9 +9,9 @@ import numpy as np
 
 from fallenv.core.checks import check_choice, check_non_negative, check_range
 from fallenv.physics.paper.arm_profile import arm_angle_from_phi0, resolve_phi0
+from fallenv.physics.paper.contact import paper_anchor
 from fallenv.physics.paper.initial import INITIAL_PHI1, initial_dphi1
 from fallenv.physics.paper.integrator import Drive, refresh_loads
-from fallenv.physics.paper.kinematics import feet_to_hand_distance
 from fallenv.physics.paper.parameters import (
     DYNAMICS,
     PAPER,
@@ -180,9 +180,7 @@ def fill_initial_row(
         "consistent": float(consistent),
         "phi0": phi0,
         "lam": lam,
-        # paper_anchor(b, phi0), with the lengths passed as numbers: a record argument costs
-        # numba's typing of it on every reset
-        "x0": feet_to_hand_distance(b.l1, b.l2, phi0),
+        "x0": paper_anchor(b, phi0),
     }
     row[:] = new_row(len(row), **values)
     if loads:
