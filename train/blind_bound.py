@@ -322,10 +322,6 @@ class FallStart:
                      self.grounds, self.budget, np.random.default_rng(self.seed))  # fmt: skip
 
 
-def _run_start(task: FallStart) -> dict:
-    return task.run()
-
-
 def fall_starts(
     starts: list[tuple[float, str, bool]], n_soft: int, n_grounds: int, budget: Budget,
     seed: int = SEED,
@@ -342,7 +338,7 @@ def fall_starts(
 
 def run_starts(engine: Engine, tasks: list[FallStart], done=None) -> list[dict]:
     """Every fall start's row, the starts spread over ``engine``'s workers."""
-    return engine.map(_run_start, tasks, "blind bound: fall starts", unit="start", done=done)
+    return engine.map(FallStart.run, tasks, "blind bound: fall starts", unit="start", done=done)
 
 
 def main(argv: list[str] | None = None) -> None:
