@@ -247,7 +247,7 @@ def main(
                         periodic_eval=not args.no_eval)  # fmt: skip
     finally:  # also when interrupted: a --resume in this process must not find it held
         lock.release()
-    print(f"trained to {model.num_timesteps} steps in {seconds:.0f} s; saved to {run}")
+    print(f"trained to {model.num_timesteps} steps in {seconds:.1f} s; saved to {run}")
 
     # 4. The comparison on the held-out set.
     if not (args.no_eval or args.no_comparison):
