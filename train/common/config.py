@@ -123,6 +123,7 @@ SETTINGS: dict[str, Setting] = {
     "torch_threads": Setting((int,), ">= 0 (0: torch's default)", lambda v: v >= 0, project=True),
     "eval_freq": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
     "n_eval_episodes": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
+    "n_eval_envs": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
     "checkpoint_freq": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
 }
 """Every key a configuration may hold."""
@@ -194,6 +195,9 @@ class TrainConfig:
     """steps between evaluations of the current policy on the eval envs (best model kept)."""
     n_eval_episodes: int = 48
     """episodes per evaluation."""
+    n_eval_envs: int = 8
+    """environments of the periodic evaluation, which share its episodes out among them
+    (SB3's ``evaluate_policy``); a config without it gets the 8 every run had before."""
     checkpoint_freq: int = 500_000
     """steps between checkpoints (model and VecNormalize statistics)."""
 

@@ -41,7 +41,7 @@ from train.common.run_files import (
     stats_path,
     truncate_monitor,
 )
-from train.common.seeds import N_EVAL_ENVS, env_seeds
+from train.common.seeds import env_seeds
 
 INFO_KEYWORDS = ("peak_force_y", "arrested", "trunk_impact")
 """Columns of monitor.csv beside SB3's r, l, t (every environment's info has them)."""
@@ -81,7 +81,7 @@ def build(
     seed: int,
     segment: int = 0,
     resume_from: tuple[Path, Path] | None = None,
-    n_eval_envs: int = N_EVAL_ENVS,
+    n_eval_envs: int | None = None,
 ) -> tuple[PPO, VecEnv, VecEnv, VecMonitor]:
     """(model, training env, eval env, training VecMonitor), seeded from ``seed``; no files.
 
@@ -94,6 +94,7 @@ def build(
     """
     if cfg.torch_threads > 0:
         torch.set_num_threads(cfg.torch_threads)
+    n_eval_envs = cfg.n_eval_envs if n_eval_envs is None else n_eval_envs
     env_kwargs = cfg.env_arguments()
     vec_env = sb3_vec_env(cfg.env_id)
     train_seeds, eval_seeds = env_seeds(seed, cfg.n_envs, n_eval_envs, segment)
