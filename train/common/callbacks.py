@@ -76,8 +76,9 @@ class TaskMetrics(BaseCallback):
         self.episodes = []
 
     def _on_step(self) -> bool:
-        for done, info in zip(self.locals["dones"], self.locals["infos"], strict=True):
-            if done and (ep := task_episode(info)) is not None:
+        infos = self.locals["infos"]
+        for i in np.flatnonzero(self.locals["dones"]):
+            if (ep := task_episode(infos[i])) is not None:
                 self.episodes.append(ep)
         return True
 
