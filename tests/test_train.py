@@ -102,6 +102,7 @@ def test_bad_values_are_rejected(tmp_path, settings, match):
         ("eval_freq", 0, ">= 1"),
         ("checkpoint_freq", -5, ">= 1"),
         ("n_eval_episodes", 0, ">= 1"),
+        ("n_eval_envs", 0, ">= 1"),
         ("torch_threads", -1, ">= 0"),
         ("sde_sample_freq", 0, "-1 .* or >= 1"),
         ("sde_sample_freq", -2, "-1 .* or >= 1"),
@@ -563,11 +564,14 @@ def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
     envelope = tc.load(ROOT / "configs" / "envelope.yaml")
     overridden = tc.load(
         ROOT / "configs" / "ppo.yaml",
-        # the envelope runs kept the 10 epochs the default had then
+        # the envelope runs kept the 10 epochs, 32 envs, 1024-batches and 8 eval envs of then
         [
             *ENVELOPE_OVERRIDES,
             "frame_stack=4",
             "n_epochs=10",
+            "n_envs=32",
+            "batch_size=1024",
+            "n_eval_envs=8",
             f"n_timesteps={envelope.n_timesteps}",
         ],
     )
@@ -695,3 +699,11 @@ def test_no_eval_means_no_evaluation_at_all(tmp_path):
     out = ppo.main(["--out", str(tmp_path / "run"), "--no-eval", *TINY])
     assert (out / "model.zip").is_file()
     assert not (out / "best").exists() and not (out / "evaluations.npz").exists()
+
+
+def test_the_periodic_evaluation_runs_on_n_eval_envs(tmp_path):
+    # configs/ppo.yaml evaluates on 48 envs; a config without the key on the 8 of every earlier run
+    cfg = tc.load(ROOT / "configs" / "ppo.yaml", [*TINY, "n_eval_envs=3"])
+    assert training.build(cfg, seed=0)[2].num_envs == 3
+    path = _write(tmp_path, {"n_envs": 4, "env_kwargs": {"v0": [0.0, 1.0]}})
+    assert training.build(tc.load(path, TINY), seed=0)[2].num_envs == 8
