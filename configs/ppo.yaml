@@ -8,7 +8,7 @@
 # rl-zoo3's sections: only keys rl-zoo3 knows, the rest go to stable_baselines3.PPO.
 ForwardFall-v0: &forward_fall   # the main job
   n_timesteps: 7000000       # environment steps (all envs together)
-  n_envs: 128                # parallel simulations (train/ppo.py: one batched SB3 VecEnv)
+  n_envs: 32                 # parallel simulations (train/ppo.py: one batched SB3 VecEnv)
   policy: MlpPolicy
   normalize: true            # VecNormalize on observations and rewards (stats saved beside the model)
   # training distribution (documented in the README)
@@ -18,8 +18,8 @@ ForwardFall-v0: &forward_fall   # the main job
     ground_stiffness: [12000.0, 20000.0]  # N/m, uniform
     ground_damping: [800.0, 1200.0]       # N s/m, uniform
     max_torque: 150.0                     # N m, both arms
-  n_steps: 256                # 64 or 32 with more envs: faster, and seeds that never learn (README)
-  batch_size: 4096            # 128 x 256 in 8 minibatches: twice the steps/s of 32 envs, batch 1024
+  n_steps: 256
+  batch_size: 1024            # 128 envs, batch 4096: 1.9x the steps/s, less learned per step (README)
   n_epochs: 5                 # 10 trained slower for no better held-out result (README)
   learning_rate: lin_1.0e-3   # rl-zoo3 style: 1e-3 decaying linearly to 0 over n_timesteps
   gamma: 0.99

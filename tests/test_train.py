@@ -564,13 +564,11 @@ def test_the_envelope_config_is_the_default_with_the_envelope_overrides():
     envelope = tc.load(ROOT / "configs" / "envelope.yaml")
     overridden = tc.load(
         ROOT / "configs" / "ppo.yaml",
-        # the envelope runs kept the 10 epochs, 32 envs, 1024-batches and 8 eval envs of then
+        # the envelope runs kept the 10 epochs and the 8 eval envs the default had then
         [
             *ENVELOPE_OVERRIDES,
             "frame_stack=4",
             "n_epochs=10",
-            "n_envs=32",
-            "batch_size=1024",
             "n_eval_envs=8",
             f"n_timesteps={envelope.n_timesteps}",
         ],
