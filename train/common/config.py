@@ -30,6 +30,8 @@ import yaml
 
 ENV_ID = "ForwardFall-v0"
 """The environment of the default config's first section (the main job's)."""
+N_EVAL_ENVS = 8
+"""Environments of a run's periodic evaluation when its config does not say (``n_eval_envs``)."""
 PROJECT = "fallenv"
 """Top-level YAML key of the project's own settings (rl-zoo3 reads only the env id's entry)."""
 RUN = "run"
@@ -195,7 +197,7 @@ class TrainConfig:
     """steps between evaluations of the current policy on the eval envs (best model kept)."""
     n_eval_episodes: int = 48
     """episodes per evaluation."""
-    n_eval_envs: int = 8
+    n_eval_envs: int = N_EVAL_ENVS
     """environments of the periodic evaluation, which share its episodes out among them
     (SB3's ``evaluate_policy``); a config without it gets the 8 every run had before."""
     checkpoint_freq: int = 500_000

@@ -16,9 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from train.common.cluster import cores
+from train.common.config import N_EVAL_ENVS
 
-N_EVAL_ENVS = 8
-"""Environments of a run's periodic evaluation."""
 MAX_SEED = 2**32 - 1
 """The largest run seed (numpy's seeds are 32-bit here)."""
 MAX_RUNS = 1000
