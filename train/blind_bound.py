@@ -44,7 +44,7 @@ from fallenv.envs.batch import FallBatch
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 from fallenv.envs.paper.task import OBS_NAMES, Out, TaskField
-from train.common.cluster import ClusterError, Engine
+from train.common.cluster import ADDRESS_FORMS, ClusterError, Engine
 from train.common.config import RUNS
 from train.common.scenarios import GROUNDS, draw_ground
 
@@ -353,8 +353,7 @@ def main(argv: list[str] | None = None) -> None:
                    help="stiff-or-damped grounds per fall start (default 8)")  # fmt: skip
     p.add_argument("--out", type=Path, default=RUNS / "blind_bound", help="output folder")
     p.add_argument("--cluster", default=None, metavar="ADDRESS",
-                   help="where the fall starts run: local (default, or $DASK_SCHEDULER_ADDRESS), "
-                        "serial, tcp://HOST:PORT or a Dask scheduler file")  # fmt: skip
+                   help=f"where the fall starts run: {ADDRESS_FORMS}")  # fmt: skip
     args = p.parse_args(argv)
     try:
         engine = Engine(args.cluster)

@@ -26,7 +26,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
-from train.common.cluster import ClusterError, check_cluster
+from train.common.cluster import ADDRESS_FORMS, ClusterError, check_cluster
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import (
     InputError,
@@ -62,9 +62,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--cache", default=str(RUNS / "optimal_cache"),
                    help="the optimal agent's plans (default runs/optimal_cache)")  # fmt: skip
     p.add_argument("--cluster", default=None, metavar="ADDRESS",
-                   help="--envelope --optimal: where the cells' searches run: local (default, or "
-                        "$DASK_SCHEDULER_ADDRESS), serial, tcp://HOST:PORT or a Dask scheduler "
-                        "file")  # fmt: skip
+                   help="--envelope --optimal: where the cells' searches run: "
+                        + ADDRESS_FORMS)  # fmt: skip
     args = p.parse_args(argv)
     try:
         check_cluster(args.cluster)

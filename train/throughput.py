@@ -24,8 +24,10 @@ import tempfile
 from pathlib import Path
 
 from fallenv.progress import Stage
+from train.common.config import ROOT
 
-HERE = Path(__file__).resolve().parent.parent
+HERE = ROOT
+"""This checkout (the side B of the ratio)."""
 TRAINED = re.compile(r"trained to (\d+) steps in ([0-9.]+) s")
 
 

@@ -36,6 +36,10 @@ CONNECT_TIMEOUT = "30s"
 """How long to wait for a cluster's scheduler before the engine gives up (a ClusterError)."""
 ADDRESS_VARIABLE = "DASK_SCHEDULER_ADDRESS"
 """Dask's own environment variable for the scheduler (``dask.config`` key scheduler-address)."""
+ADDRESS_FORMS = (
+    f"local (default, or ${ADDRESS_VARIABLE}), serial, tcp://HOST:PORT or a Dask scheduler file"
+)
+"""The ``--cluster`` values the front ends accept, for their help."""
 
 
 class ClusterError(ValueError):
