@@ -66,3 +66,27 @@ def test_bad_addresses_are_named(monkeypatch):
     engine = cluster.Engine("tcp://127.0.0.1:9")  # nothing listens on the discard port
     with pytest.raises(cluster.ClusterError, match="cannot connect"):
         engine.map(_run_search, [None, None], "x")
+
+
+def test_a_worker_compiles_after_its_thread_budget_whatever_its_environment_says():
+    """A local worker's numba may start its pool before the cluster's NUMBA_NUM_THREADS reaches
+    its environment; a compile re-reads the environment and used to fail on the disagreement
+    (a fresh clone's first ``--optimal`` search compiles on the workers). Here: numba started
+    with 2 threads, the environment then says 1, as on such a worker."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import os, numba\n"
+        "from train.common.cluster import _thread_budget\n"
+        "os.environ['NUMBA_NUM_THREADS'] = '1'\n"
+        "_thread_budget(1)\n"
+        "assert numba.get_num_threads() == 1\n"
+        "print(numba.njit(lambda v: v + 1)(1))\n"
+    )
+    env = {**os.environ, "NUMBA_NUM_THREADS": "2"}
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                          timeout=120)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.strip() == "2"

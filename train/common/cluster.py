@@ -68,6 +68,10 @@ def _thread_budget(threads: int) -> None:
     machine), however many the worker process was started with."""
     import numba
 
+    # A compile re-reads numba's settings from the environment and refuses a NUMBA_NUM_THREADS
+    # other than the pool's once the pool has started: the worker's environment must agree with
+    # the pool it has (a fresh clone's first search compiles on the workers).
+    os.environ["NUMBA_NUM_THREADS"] = str(numba.config.NUMBA_NUM_THREADS)
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
 
 
