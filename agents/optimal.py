@@ -22,9 +22,7 @@ another model the search starts from what the other agents played (``warm``), or
 
 from __future__ import annotations
 
-import hashlib
 import math
-import zipfile
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.base import PAPER_IDS
+from agents.planned import PlannedPolicy, load_arrays
 from agents.strategies import ELBOW_IDS
 from fallenv.core.rows import flag
 from fallenv.envs import ForwardFallEnv
@@ -39,7 +38,6 @@ from fallenv.envs.arguments import Config
 from fallenv.envs.batch import FallBatch
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.spec import FallScenario
-from train.common.run_files import atomic_write
 
 
 @dataclass(frozen=True)
@@ -122,16 +120,12 @@ def elite_weights(n_elite: int, kind: str) -> np.ndarray:
 
 
 def _cached_plans(path: Path, n: int) -> list[Plan] | None:
-    """The plans of a cache file, or None if there is none or it is damaged (truncated by a
-    kill, say: then the search runs again and rewrites it)."""
-    if not path.is_file():
+    """The plans of a cache file, or None if there is none, it is damaged or it is not of n."""
+    d = load_arrays(path, ("knots", "knot_times", "returns", "steps"))
+    if d is None or not {"knots", "knot_times", "returns"} <= set(d):
         return None
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            knots, times, returns = data["knots"], data["knot_times"], data["returns"]
-            steps = data["steps"] if "steps" in data else np.zeros(len(returns), np.int64)
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
-        return None
+    knots, times, returns = d["knots"], d["knot_times"], d["returns"]
+    steps = d.get("steps", np.zeros(len(returns), np.int64))
     if len(knots) != n or len(returns) != n:
         return None
     return [Plan(k, times, float(r), int(n)) for k, r, n in zip(knots, returns, steps, strict=True)]
@@ -441,19 +435,21 @@ def _refine(
     return [Plan(best[s], times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
 
 
-class OptimalPolicy:
+class OptimalPolicy(PlannedPolicy):
     """Plays the CEM plan of the current scenario open loop.
 
-    Plans are cached by scenario; ``prepare(config, scenarios)`` searches many scenarios in one
-    batch before an evaluation, otherwise ``reset`` searches the new scenario alone.
+    Plans are cached by scenario (``agents.planned.PlannedPolicy``); ``prepare(config,
+    scenarios)`` searches many scenarios in one batch before an evaluation, otherwise ``reset``
+    searches the new scenario alone. Besides the ``warm`` sequences, the paper model's search
+    starts from the exponential profiles.
     """
 
     name = "optimal"
     envs = PAPER_IDS + ELBOW_IDS
 
     def __init__(self, cem: CEMConfig | None = None, **cem_kwargs) -> None:
+        super().__init__()
         self.cem = cem or CEMConfig(**cem_kwargs)
-        self._plans: dict[tuple, Plan] = {}
         self._plan: Plan | None = None
         self._env: ForwardFallEnv | None = None
         self._step = 0
@@ -463,82 +459,19 @@ class OptimalPolicy:
         """The ``progress`` calls of one search (``search_steps``)."""
         return search_steps(self.cem)
 
+    def _search(self, config: Config, todo: list, warm: list | None, path: Path | None) -> Search:
+        return Search(config, todo, self.cem, warm, path)
+
     @staticmethod
-    def _key(scenario: FallScenario) -> tuple:
-        if hasattr(scenario, "ground"):  # the paper's: what action mode depends on
-            g = scenario.ground
-            return (scenario.v0, g.kx, g.ky, g.bx, g.by, g.adhesive, scenario.dynamics)
-        return tuple(scenario.options().items())
+    def _arrays(plans: Sequence[Plan]) -> dict[str, np.ndarray]:
+        return {
+            "knots": np.stack([p.knots for p in plans]),
+            "knot_times": plans[0].knot_times,
+            "returns": np.array([p.episode_return for p in plans]),
+            "steps": np.array([p.steps for p in plans], dtype=np.int64),
+        }
 
-    def prepare(
-        self,
-        config: Config,
-        scenarios: Sequence[FallScenario],
-        cache: Path | None = None,
-        warm: Sequence[Sequence[Sequence[float]]] | None = None,
-        progress: Callable[[int], None] | None = None,
-    ) -> None:
-        """Search the plans of ``scenarios`` in one batch (``progress``: see ``optimise``; not
-        called for plans already known or cached).
-
-        ``warm[i]``: action sequences (one action per control step, as played) that scenario i's
-        search starts from besides the exponential profiles, e.g. PPO's episodes on it; the plan
-        found is then at least as good as each of them. With ``cache`` (a folder), plans are
-        stored there under a hash of the environment configuration, the search settings, the
-        scenarios, the warm starts and the package's sources, and reused.
-        """
-        search = self.search_for(config, scenarios, cache, warm)
-        if search is not None:
-            self.store(search, search.run(progress))
-
-    def search_for(
-        self,
-        config: Config,
-        scenarios: Sequence[FallScenario],
-        cache: Path | None = None,
-        warm: Sequence[Sequence[Sequence[float]]] | None = None,
-    ) -> Search | None:
-        """The search ``prepare`` would run (to run anywhere, then ``store``), or None when every
-        plan is known or cached (cached plans are taken in)."""
-        if warm is not None and len(warm) != len(scenarios):
-            raise ValueError(f"warm must give sequences for {len(scenarios)} scenarios")
-        todo_i = [i for i, s in enumerate(scenarios) if self._key(s) not in self._plans]
-        if not todo_i:
-            return None
-        todo = [scenarios[i] for i in todo_i]
-        todo_warm = None if warm is None else [warm[i] for i in todo_i]
-        path = None
-        if cache is not None:
-            from fallenv.core.jit import sources_digest
-
-            warm_digest = hashlib.sha256()
-            for seqs in todo_warm or []:
-                for a in seqs:
-                    warm_digest.update(np.asarray(a, dtype=np.float64).tobytes() + b"|")
-                warm_digest.update(b"#")
-            key = repr((config, self.cem, [self._key(s) for s in todo], sources_digest(),
-                        warm_digest.hexdigest() if todo_warm else None))  # fmt: skip
-            path = Path(cache) / f"optimal-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
-        search = Search(config, todo, self.cem, todo_warm, path)
-        plans = _cached_plans(path, len(todo)) if path is not None else None
-        if plans is None:
-            return search
-        self.store(search, plans, write=False)
-        return None
-
-    def store(self, search: Search, plans: Sequence[Plan], write: bool = True) -> None:
-        """Take in the plans of ``search`` (and write its cache file, if it has one)."""
-        if write and search.path is not None:
-            search.path.parent.mkdir(parents=True, exist_ok=True)
-            arrays = {
-                "knots": np.stack([p.knots for p in plans]),
-                "knot_times": plans[0].knot_times,
-                "returns": np.array([p.episode_return for p in plans]),
-                "steps": np.array([p.steps for p in plans], dtype=np.int64),
-            }
-            atomic_write(search.path, lambda tmp: np.savez(tmp, **arrays))
-        for s, plan in zip(search.scenarios, plans, strict=True):
-            self._plans[self._key(s)] = plan
+    _plans_of = staticmethod(_cached_plans)
 
     def reset(self, env: ForwardFallEnv) -> None:
         """Find (or recall) the plan of the episode ``env`` just began."""
