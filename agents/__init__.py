@@ -24,6 +24,7 @@ AGENTS: dict[str, str] = {
     "stiff_arm": "agents.strategies:stiff_arm",
     "soft": "agents.strategies:soft",
     "optimal": "agents.optimal:OptimalPolicy",
+    "blind_optimal": "agents.blind_optimal:BlindOptimalPolicy",
     "ppo": "agents.ppo:PPOPolicy",
 }
 """name -> "module:factory" of every agent (imported on use: ``ppo`` needs stable-baselines3)."""

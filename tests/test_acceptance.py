@@ -143,3 +143,27 @@ def test_elbow_with_an_optimum_checks_it_and_reports_the_bound(tmp_path):
     assert checks["share of arrested falls above 2142 N per wrist"]["passed"] == "True"
     text = (tmp_path / "acceptance.md").read_text()
     assert "| (bound) median optimal / best_strategy peak (both arrest) | 0.900 [" in text
+
+
+def test_the_blind_optimum_can_be_the_reference(tmp_path):
+    # PPO at 1.05 x the blind optimum passes against it and fails against a sighted optimum
+    # 20 % below the blind one (1.05 / 0.8 > 1.10)
+    rows = [r for r in _falls({"ppo": 1.05}) if r[0] != "optimal"]
+    blind = [("blind_optimal", *r[1:]) for r in _falls({}) if r[0] == "optimal"]
+    sighted = [("optimal", r[1], r[2], 0.8 * r[3], *r[4:]) for r in blind]
+    path = _write(tmp_path / "e.csv", rows + blind + sighted)
+    acceptance.main([str(path), "--reference", "blind_optimal"])
+    with open(tmp_path / "acceptance.csv") as f:
+        blind_rows = {r["check"]: r["passed"] for r in csv.DictReader(f)}
+    assert "blind_optimal" in (tmp_path / "acceptance.md").read_text()
+    acceptance.main([str(path)])
+    with open(tmp_path / "acceptance.csv") as f:
+        sighted_rows = {r["check"]: r["passed"] for r in csv.DictReader(f)}
+    key = "median PPO / optimal peak, overall"
+    assert blind_rows[key] == "True" and sighted_rows[key] == "False"
+
+
+def test_a_missing_reference_is_refused(tmp_path):
+    path = _write(tmp_path / "e.csv", _falls({"ppo": 1.0}))
+    with pytest.raises(SystemExit):
+        acceptance.main([str(path), "--reference", "blind_optimal"])

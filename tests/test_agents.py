@@ -13,7 +13,9 @@ from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 
 SMALL_CEM = {"population": 16, "iterations": 2, "n_knots": 8, "fine_iterations": 10}
-TEST_KWARGS = {"optimal": SMALL_CEM}
+SMALL_BLIND = {"coarse_population": 8, "coarse_iterations": 1, "prefix_population": 4,
+               "suffix_population": 4, "iterations": 1, "n_knots": 8, "companions": 1}  # fmt: skip
+TEST_KWARGS = {"optimal": SMALL_CEM, "blind_optimal": SMALL_BLIND}
 """Arguments that keep an agent's test cheap; every other agent is built with none."""
 
 

@@ -64,6 +64,24 @@ def _ep(agent, i, peak, arrested=True):
     return Episode(agent, i, 0.1 * i, peak, 0.3, arrested, not arrested)
 
 
+def test_the_value_of_seeing_the_ground_is_per_cell_over_falls_both_arrest():
+    def ep(agent, i, peak, arrested=True):
+        e = _ep(agent, i, peak, arrested)
+        e.cell = "a" if i < 3 else "b"
+        return e
+
+    groups = {  # the blind optimum misses fall 1 and lands 1.2x / 1.5x harder elsewhere
+        "optimal": [ep("o", i, 100.0) for i in range(6)],
+        "blind_optimal": [ep("b", 0, 120.0), ep("b", 1, 0.0, False), ep("b", 2, 120.0),
+                          ep("b", 3, 150.0), ep("b", 4, 150.0), ep("b", 5, 150.0)],
+    }  # fmt: skip
+    a, b, overall = metrics.seeing_the_ground(groups, ["a", "b"])
+    assert (a["n"], a["both"], a["only_sighted"], a["blind_arrested"]) == (3, 2, 1, 2 / 3)
+    assert a["median_ratio"] == pytest.approx(1.2) and b["median_ratio"] == pytest.approx(1.5)
+    assert (overall["n"], overall["both"], overall["only_sighted"]) == (6, 5, 1)
+    assert overall["median_ratio"] == pytest.approx(1.5)
+
+
 def test_comparisons_are_over_falls_both_arrest():
     groups = {
         # PPO (two pooled runs) misses scenario 2 in one run; optimal misses scenario 0
@@ -190,6 +208,40 @@ def test_envelope_streams_are_disjoint_from_every_training_stream():
             assert tuple(seq.generate_state(4)) not in states
 
 
+@pytest.mark.slow
+def test_envelope_evaluation_with_the_blind_optimum(tmp_path, monkeypatch):
+    """Both optima on one fall per cell (tiny budgets): the blind one plays after the sighted
+    one, whose plans are among its warm starts, and its plans are cached cell by cell."""
+    import agents.blind_optimal
+    from agents.blind_optimal import BlindCEM
+    from agents.optimal import CEMConfig
+
+    kwargs = {"optimal": {"cem": CEMConfig(population=8, iterations=1, n_knots=8,
+                                           fine_population=8, fine_iterations=1)},
+              "blind_optimal": {"cem": BlindCEM(companions=1, coarse_population=4,
+                                                coarse_iterations=1, prefix_population=2,
+                                                suffix_population=2, iterations=1)}}  # fmt: skip
+
+    def envelope(name: str) -> list[dict]:
+        return evaluation.evaluate_envelope([], out=tmp_path / name, falls_per_cell=1,
+                                            optimal=True, blind_optimal=True, agent_kwargs=kwargs,
+                                            cache=tmp_path / "cache", cluster="serial")  # fmt: skip
+
+    rows = envelope("env")
+    overall = {r["agent"]: r for r in rows if r["cell"] == "overall"}
+    assert overall["blind_optimal"]["n"] == overall["optimal"]["n"] == 36
+    assert len(list((tmp_path / "cache").glob("blind_optimal-*.npz"))) == 36
+    assert "what seeing the ground is worth" in (tmp_path / "env" / "envelope.md").read_text()
+    monkeypatch.setattr(
+        agents.blind_optimal,
+        "blind_optimise",
+        lambda *a, **k: pytest.fail("the plans should come from the cache"),
+    )
+    again = envelope("env2")
+    np.testing.assert_equal([r for r in again if r["agent"] == "blind_optimal"],
+                            [r for r in rows if r["agent"] == "blind_optimal"])  # fmt: skip
+
+
 def test_envelope_evaluation_of_the_baselines(tmp_path):
     """Passive, exponential and the tuned profile on one fall per cell: tables add up."""
     import csv
@@ -281,6 +333,7 @@ def test_elbow_envelope_plays_the_strategies_on_every_cell(tmp_path):
     [
         (["--envelope", "--out", "{out}", "--falls-per-cell", "0"], "--falls-per-cell: must be"),
         (["{run}", "--optimal"], "options of --envelope"),
+        (["{run}", "--blind-optimal"], "options of --envelope"),
         (["--envelope"], "at least one run folder"),
     ],
 )
@@ -304,3 +357,20 @@ def test_cem_settings_from_the_command_line():
                        (["fine_weights=mean"], "fine_weights must be one of")):  # fmt: skip
         with pytest.raises(ValueError, match=match):
             parse_cem(bad)
+
+
+def test_blind_optimum_settings_from_the_command_line(tmp_path, capsys, monkeypatch):
+    from agents.blind_optimal import BlindCEM
+    from train.common.evaluation import parse_cem
+
+    cem = parse_cem(["iterations=60", "std=0.1"], BlindCEM, "--blind-cem")
+    assert cem == BlindCEM(iterations=60, std=0.1)
+    with pytest.raises(ValueError, match="--blind-cem: blind_optimal companions must be >= 1"):
+        parse_cem(["companions=0"], BlindCEM, "--blind-cem")
+    seen = {}
+    monkeypatch.setattr(evaluate, "evaluate_envelope", lambda *a, **k: seen.update(k))
+    evaluate.main(["--envelope", "--out", str(tmp_path / "o"), "--blind-optimal",
+                   "--blind-cem", "iterations=7"])  # fmt: skip
+    assert seen["blind_optimal"] and seen["agent_kwargs"] == {
+        "blind_optimal": {"cem": BlindCEM(iterations=7)}
+    }

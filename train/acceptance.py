@@ -1,6 +1,7 @@
 """Run-level statistics and the per-seed acceptance checks of a held-out envelope evaluation.
 
     python train/acceptance.py runs/envelope/envelope_episodes.csv [--out DIR]
+                               [--reference optimal|blind_optimal]
 
 Reads the falls that ``train/evaluate.py --envelope RUN... --optimal`` played (one row per fall
 and agent; PPO's runs are ``ppo`` or ``ppo[0]``, ``ppo[1]``...) and writes ``acceptance.md`` and
@@ -413,11 +414,20 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("episodes", help="envelope_episodes.csv of train/evaluate.py --envelope")
     p.add_argument("--out", default=None, help="output folder (default: the CSV's)")
+    p.add_argument("--reference", default="optimal", choices=["optimal", "blind_optimal"],
+                   help="the optimum the checks compare with: the per-fall optimum (default), or "
+                        "the blind optimum, for a policy that does not see the ground")  # fmt: skip
     args = p.parse_args(argv)
     path = Path(args.episodes)
     if not path.is_file():
         p.error(f"episodes: no such file {path}")
     agents = read(path)
+    if args.reference != "optimal":  # the checks read "optimal": the reference takes its place
+        if args.reference not in agents:
+            p.error(f"--reference {args.reference}: the evaluation has no such agent (run "
+                    "train/evaluate.py with --blind-optimal)")  # fmt: skip
+        agents.pop("optimal", None)
+        agents["optimal"] = agents.pop(args.reference)
     elbow = any(s in agents for s in STRATEGIES)
     targets = ELBOW if elbow else PAPER
     if "optimal" not in agents and not elbow:
@@ -428,6 +438,9 @@ def main(argv: list[str] | None = None) -> int:
     if elbow:
         agents["best_strategy"] = best_strategy(agents)
     lines = ["## Acceptance on the held-out envelope", ""]
+    if args.reference != "optimal":
+        lines += [f"The optimum of every check below is {args.reference} (arrestable: the falls "
+                  "it arrests).", ""]  # fmt: skip
     if "optimal" in agents:
         opt = agents["optimal"]
         share = np.mean([f.arrested for f in opt.values()])

@@ -26,6 +26,11 @@ The result is the smallest median ratio the search finds: any policy blind to th
 no better on these falls except by what the search misses (it is a local search with
 restarts, like ``optimal`` itself), and a better optimum would only raise the ratios. Outputs
 ``blind_bound.md`` and ``blind_bound.csv`` in ``--out``.
+
+The evaluation's reference for a blind policy is ``agents/blind_optimal.py``: one fall at a time,
+the mean return over a sample of grounds, a suffix indexed from touchdown; this script keeps the
+README's bound as it was measured (the median ratio to each ground's own optimum, the soft
+grounds arrested).
 """
 
 from __future__ import annotations

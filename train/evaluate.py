@@ -2,6 +2,7 @@
 
     python train/evaluate.py runs/ForwardFall-v0/ppo_seed0 [more runs ...] [--out DIR]
     python train/evaluate.py --envelope RUN [...] [--falls-per-cell N] [--optimal]
+                             [--blind-optimal]
     python train/evaluate.py --envelope --out DIR        # the baselines alone
     python train/evaluate.py --env ForwardFallElbow-v0 --out DIR   # another model's baselines
     python train/evaluate.py --envelope --config configs/elbow.yaml --out DIR  # the elbow's
@@ -10,8 +11,9 @@ The runs may be of any registered environment (all of one, with one training dis
 the agents are those that support it (``agents.AGENTS``). Held-out set: ``--scenarios`` falls
 (default 60) with v0 on a grid from 0 to 1 m/s and the ground drawn from the runs' training
 ranges with its own seed (``train/common/scenarios.py``). Envelope (``--envelope``,
-ForwardFall-v0 and -v1): 36 stratified cells; ``--optimal`` adds the optimal agent, whose plans
-are cached in ``runs/optimal_cache`` (``--cache``). Outputs in ``--out`` (default: the first
+ForwardFall-v0 and -v1): 36 stratified cells; ``--optimal`` adds the optimal agent and
+``--blind-optimal`` the blind optimum, whose plans are cached in ``runs/optimal_cache``
+(``--cache``). Outputs in ``--out`` (default: the first
 run, or ``<first run>/envelope``): ``results.md`` / ``envelope.md``, CSV files of the summary
 and of every fall, and for the held-out set the figures and ``fall.gif``. Every input is
 checked before any work (the statistics, tables and figures: ``train/common/``).
@@ -26,6 +28,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 # isort: split
 
+from agents.blind_optimal import BlindCEM
 from train.common.cluster import ADDRESS_FORMS, ClusterError, check_cluster
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import (
@@ -56,9 +59,16 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--optimal", action="store_true",
                    help="--envelope: include the optimal agent (a search per cell, cached; "
                         "its cost: the README)")  # fmt: skip
+    p.add_argument("--blind-optimal", action="store_true",
+                   help="--envelope: include the blind optimum (agents/blind_optimal.py: one "
+                        "torque history until touchdown shared by a sample of grounds; a search "
+                        "per cell, cached)")  # fmt: skip
     p.add_argument("--cem", nargs="+", default=[], metavar="KEY=VALUE",
                    help="the optimal agent's search settings (agents.optimal.CEMConfig), e.g. "
                         "--cem population=64 iterations=15")  # fmt: skip
+    p.add_argument("--blind-cem", nargs="+", default=[], metavar="KEY=VALUE",
+                   help="the blind optimum's search settings (agents.blind_optimal.BlindCEM), "
+                        "e.g. --blind-cem iterations=60")  # fmt: skip
     p.add_argument("--cache", default=str(RUNS / "optimal_cache"),
                    help="the optimal agent's plans (default runs/optimal_cache)")  # fmt: skip
     p.add_argument("--cluster", default=None, metavar="ADDRESS",
@@ -69,17 +79,19 @@ def main(argv: list[str] | None = None) -> None:
         check_cluster(args.cluster)
     except ClusterError as e:
         p.error(str(e))
-    if args.cluster is not None and not (args.envelope and args.optimal):
-        p.error("--cluster is an option of --envelope --optimal")
+    if args.cluster is not None and not (args.envelope and (args.optimal or args.blind_optimal)):
+        p.error("--cluster is an option of --envelope --optimal (or --blind-optimal)")
     try:
         cem = parse_cem(args.cem)
+        blind_cem = parse_cem(args.blind_cem, BlindCEM, "--blind-cem")
     except ValueError as e:
         p.error(str(e))
     runs = [Path(r) for r in args.runs]
     if not runs and not args.out:
         p.error("give at least one run folder (--out DIR: the baselines alone)")
-    if not args.envelope and (args.optimal or args.falls_per_cell != FALLS_PER_CELL):
-        p.error("--optimal and --falls-per-cell are options of --envelope")
+    if not args.envelope and (args.optimal or args.blind_optimal
+                              or args.falls_per_cell != FALLS_PER_CELL):  # fmt: skip
+        p.error("--optimal, --blind-optimal and --falls-per-cell are options of --envelope")
     if args.envelope:
         count, option = args.falls_per_cell, "--falls-per-cell"
     else:
@@ -89,13 +101,16 @@ def main(argv: list[str] | None = None) -> None:
         check_inputs(runs, out, count, args.which, option, args.env, Path(args.config))
     except InputError as e:
         p.error(str(e))
-    common = {"agent_kwargs": {"optimal": {"cem": cem}} if cem is not None else None,
+    agent_kwargs = {name: {"cem": c} for name, c in (("optimal", cem), ("blind_optimal", blind_cem))
+                    if c is not None}  # fmt: skip
+    common = {"agent_kwargs": agent_kwargs or None,
               "cache": Path(args.cache), "env_id": args.env,
               "config": Path(args.config)}  # fmt: skip
     try:
         if args.envelope:
             evaluate_envelope(runs, out, args.falls_per_cell, args.which, optimal=args.optimal,
-                              cluster=args.cluster, **common)  # fmt: skip
+                              blind_optimal=args.blind_optimal, cluster=args.cluster,
+                              **common)  # fmt: skip
         else:
             evaluate_runs(runs, out, args.scenarios, args.which, gif=not args.no_gif, **common)
     except (InputError, ClusterError) as e:

@@ -16,7 +16,7 @@ from agents.ppo import model_files
 from fallenv.envs.registration import spec_of
 from train.common.cluster import Engine
 from train.common.config import DEFAULT_CONFIG, ConfigError, load, read_run_config
-from train.common.metrics import comparisons, summarise
+from train.common.metrics import comparisons, seeing_the_ground, summarise
 from train.common.plots import (
     make_gif,
     plot_learning_curves,
@@ -204,10 +204,13 @@ def evaluate_envelope(
     env_id: str | None = None,
     config: Path = DEFAULT_CONFIG,
     cluster: str | None = None,
+    blind_optimal: bool = False,
 ) -> list[dict]:
     """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
 
-    The optimal agent runs only with ``optimal=True``; its plans are cached cell by cell in
+    The optimal agent runs only with ``optimal=True``, the blind optimum only with
+    ``blind_optimal=True`` (after the optimal agent, whose plans are among its warm starts); their
+    plans are cached cell by cell in
     ``cache`` (if given), so an interrupted evaluation resumes and a repeated one is quick.
     The cells' searches run where ``cluster`` says (``train.common.cluster.Engine``).
     Returns the summary rows (per agent: every cell, then "overall").
@@ -238,7 +241,7 @@ def evaluate_envelope(
     body_weight = env.engine.body_weight
 
     policies, searched, ppo_names = make_agents(
-        env_id, runs, which, agent_kwargs, optimal, env.config
+        env_id, runs, which, agent_kwargs, optimal, env.config, blind_optimal
     )
     cell_falls, first = [], 0
     for _, falls in cells:  # one cached search per cell: an interrupted search resumes
@@ -260,11 +263,16 @@ def evaluate_envelope(
         everything = dict.fromkeys(cells[0][0].columns(), "all")
         rows.append({"agent": name, "cell": "overall", **everything, **overall})
     extra = comparisons(groups, "ppo" if ppo_names else None)
-    text = envelope_markdown(rows, extra, falls_per_cell, env_kwargs, envelope)
+    seeing = None
+    if "optimal" in groups and "blind_optimal" in groups:
+        seeing = seeing_the_ground(groups, [cell.label for cell, _ in cells])
+    text = envelope_markdown(rows, extra, falls_per_cell, env_kwargs, envelope, seeing)
     print(text)
     out.mkdir(parents=True, exist_ok=True)
     (out / "envelope.md").write_text(text)
     write_rows(out / "envelope.csv", rows)
+    if seeing:
+        write_rows(out / "seeing_the_ground.csv", seeing)
     write_episodes(out / "envelope_episodes.csv", episodes)
     print(f"outputs in {out}")
     return rows
@@ -274,30 +282,32 @@ def _without(row: dict, key: str) -> dict:
     return {k: v for k, v in row.items() if k != key}
 
 
-def parse_cem(items: list[str]) -> Any:
-    """``CEMConfig`` of KEY=VALUE settings (None for none); ValueError naming a bad one."""
+def parse_cem(items: list[str], kind: type | None = None, option: str = "--cem") -> Any:
+    """``kind`` (default ``agents.optimal.CEMConfig``) of KEY=VALUE settings (None for none);
+    ValueError naming ``option`` and the bad setting."""
     from agents.optimal import CEMConfig
 
+    kind = kind or CEMConfig
     if not items:
         return None
-    types = {f.name: f.type for f in fields(CEMConfig)}
+    types = {f.name: f.type for f in fields(kind)}
     values: dict[str, Any] = {}
     for item in items:
         key, sep, text = item.partition("=")
         if not sep or key not in types:
-            raise ValueError(f"--cem: {item!r} is not KEY=VALUE with KEY one of {sorted(types)}")
-        if types[key] in (str, "str"):  # a choice: CEMConfig names the allowed ones
+            raise ValueError(f"{option}: {item!r} is not KEY=VALUE with KEY one of {sorted(types)}")
+        if types[key] in (str, "str"):  # a choice: the settings' class names the allowed ones
             values[key] = text
             continue
-        kind = int if types[key] in (int, "int") else float
+        number = int if types[key] in (int, "int") else float
         try:
-            values[key] = kind(text)
+            values[key] = number(text)
         except ValueError:
-            raise ValueError(f"--cem: {key} must be {kind.__name__}, got {text!r}") from None
-        if values[key] < 0 or (kind is int and key in ("population", "n_knots")
+            raise ValueError(f"{option}: {key} must be {number.__name__}, got {text!r}") from None
+        if values[key] < 0 or (number is int and key in ("population", "n_knots")
                                and values[key] < 2):  # fmt: skip
-            raise ValueError(f"--cem: {key} out of range, got {text!r}")
+            raise ValueError(f"{option}: {key} out of range, got {text!r}")
     try:
-        return CEMConfig(**values)
+        return kind(**values)
     except ValueError as e:
-        raise ValueError(f"--cem: {e}") from None
+        raise ValueError(f"{option}: {e}") from None

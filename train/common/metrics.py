@@ -108,13 +108,50 @@ def comparisons(groups: dict[str, list[Episode]], ppo: str | None = "ppo") -> li
 
     if ppo in groups and "exponential" in groups:
         lines.append(reduction(ppo, "exponential") + " Target >= 15 %.")
+
+    def ratio(reference: str, what: str, target: str) -> str:
+        pa, pr = paired(groups[ppo], groups[reference])
+        value = float(np.median(pa / pr)) if pa.size else math.nan
+        return (f"Median over the {pa.size} falls both arrest of PPO peak / {what}: "
+                f"{value:.3f} ({target}).")  # fmt: skip
+
     if ppo in groups and "optimal" in groups:
-        pa, po = paired(groups[ppo], groups["optimal"])
-        ratio = float(np.median(pa / po)) if pa.size else math.nan
-        lines.append(
-            f"Median over the {pa.size} falls both arrest of PPO peak / optimal peak: "
-            f"{ratio:.3f} (target <= 1.10)."
-        )
+        lines.append(ratio("optimal", "optimal peak", "target <= 1.10"))
+    if ppo in groups and "blind_optimal" in groups:
+        lines.append(ratio("blind_optimal", "blind optimum's peak",
+                           "target <= 1.10 for a policy blind to the ground"))  # fmt: skip
     if "optimal" in groups and "exponential" in groups:
         lines.append(reduction("optimal", "exponential"))
+    if "optimal" in groups and "blind_optimal" in groups:
+        lines.append(reduction("optimal", "blind_optimal") + " (what seeing the ground is worth)")
     return lines
+
+
+def seeing_the_ground(groups: dict[str, list[Episode]], cells: list[str]) -> list[dict]:
+    """Per cell (then "overall"), the sighted optimum (``optimal``) against the blind one
+    (``blind_optimal``): each one's arrest rate, the falls only the sighted one arrests, and over
+    the falls both arrest the median of blind peak / sighted peak with its 95 % interval."""
+    out = []
+    for cell in [*cells, "overall"]:
+        sighted, blind = ([e for e in groups[name] if cell in ("overall", e.cell)]
+                          for name in ("optimal", "blind_optimal"))  # fmt: skip
+        ps, pb = paired(sighted, blind)
+        by_fall = {e.scenario: e for e in blind}
+        ratio = pb / ps if ps.size else np.array([])
+        lo, hi = (
+            bootstrap_ci(ratio, lambda x, axis=-1: np.median(x, axis=axis))
+            if ratio.size > 1
+            else (math.nan, math.nan)
+        )
+        out.append({
+            "cell": cell,
+            "n": len(sighted),
+            "sighted_arrested": float(np.mean([e.arrested for e in sighted])),
+            "blind_arrested": float(np.mean([e.arrested for e in blind])),
+            "only_sighted": sum(e.arrested and not by_fall[e.scenario].arrested for e in sighted),
+            "both": int(ps.size),
+            "median_ratio": float(np.median(ratio)) if ratio.size else math.nan,
+            "ratio_lo": lo,
+            "ratio_hi": hi,
+        })  # fmt: skip
+    return out

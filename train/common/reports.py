@@ -43,8 +43,10 @@ def envelope_markdown(
     falls_per_cell: int,
     env_kwargs: dict,
     envelope: Envelope = ENVELOPES[0],
+    seeing: list[dict] | None = None,
 ) -> str:
-    """The overall table (one row per agent), then each agent's table of cells."""
+    """The overall table (one row per agent), then (``seeing``: ``metrics.seeing_the_ground``'s
+    rows) the sighted optimum against the blind one, then each agent's table of cells."""
     head = (
         "| {first} | falls | arrested | trunk impact | median peak (N, both / per hand / BW) | "
         "per hand [95 % CI] | IQM peak (N, both / per hand / BW) | per hand [95 % CI] | "
@@ -70,6 +72,20 @@ def envelope_markdown(
     parts = ["## Envelope: all cells\n\n", head.format(first="agent")]
     parts += [line(r["agent"], r) for r in overall]
     parts.append("".join(f"\n{x}" for x in extra) + "\n")
+    if seeing:
+        parts += [
+            "\n## What seeing the ground is worth: optimal (sighted) against blind_optimal\n\n",
+            "| cell | falls | arrested, sighted | blind | arrested by the sighted optimum only | "
+            "median blind / sighted peak (both arrest) [95 % CI] |\n|---|---|---|---|---|---|\n",
+        ]
+        parts += [
+            f"| {r['cell'].replace(' | ', ', ')} | {r['n']} | "
+            f"{100 * r['sighted_arrested']:.0f} % | {100 * r['blind_arrested']:.0f} % | "
+            f"{r['only_sighted']} | "
+            f"{_f(r['median_ratio'], '.3f')} [{_f(r['ratio_lo'], '.3f')}, "
+            f"{_f(r['ratio_hi'], '.3f')}] ({r['both']}) |\n"
+            for r in seeing
+        ]
     for agent in dict.fromkeys(r["agent"] for r in rows):
         parts += [f"\n## {agent}, by cell\n\n", head.format(first="cell")]
         parts += [line(r["cell"], r) for r in rows if r["agent"] == agent]

@@ -109,18 +109,19 @@ def make_agents(
     agent_kwargs: dict[str, dict] | None = None,
     optimal: bool = True,
     config: Any = None,
+    blind_optimal: bool = False,
 ) -> tuple[list[tuple[str, Any]], list[tuple[str, Any]], list[str]]:
     """(agents played first, agents with a search, PPO's names): every registered agent that
     supports ``env_id`` (in ``config``, the environment's arguments, if given) and needs no run
-    folder (the optimal agent only if ``optimal``), then PPO from each run (``ppo``, or
-    ``ppo[i]`` for several)."""
+    folder (the optimal agent only if ``optimal``, the blind optimum only if
+    ``blind_optimal``), then PPO from each run (``ppo``, or ``ppo[i]`` for several)."""
     agent_kwargs = agent_kwargs or {}
     policies: list[tuple[str, Any]] = []
     searched: list[tuple[str, Any]] = []
     for name in agents.AGENTS:
         if agents.requires(name) or not agents.supports(name, env_id, config):
             continue
-        if name == "optimal" and not optimal:
+        if (name == "optimal" and not optimal) or (name == "blind_optimal" and not blind_optimal):
             continue
         try:
             policy = agents.make(name, **agent_kwargs.get(name, {}))
