@@ -74,9 +74,10 @@ GROUND_SEED = 20_261_217
 
 @dataclass(frozen=True)
 class BlindCEM:
-    """Settings of the search. The defaults are the stated budget: doubling the population and
-    the iterations moves the envelope's objective by less than 1 % (``python
-    train/blind_budget.py``; the numbers: the README's "The blind optimum")."""
+    """Settings of the search. The defaults are the stated budget: twice its populations and
+    iterations move the falls' own returns and peaks by less than 1 % on average, the sample's
+    mean return by 2.9 % (``python train/blind_budget.py``; the README's "The blind
+    optimum")."""
 
     companions: int = 2
     """grounds of each class sampled besides the fall's own (2: seven grounds per fall)."""
