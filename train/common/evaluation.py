@@ -209,9 +209,9 @@ def evaluate_envelope(
     """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
 
     The optimal agent runs only with ``optimal=True``, the blind optimum only with
-    ``blind_optimal=True`` (after the optimal agent, whose plans are among its warm starts); their
-    plans are cached cell by cell in
-    ``cache`` (if given), so an interrupted evaluation resumes and a repeated one is quick.
+    ``blind_optimal=True`` (after the optimal agent, whose plans are among its warm starts);
+    their plans are cached cell by cell in ``cache`` (if given), so an interrupted evaluation
+    resumes and a repeated one is quick.
     The cells' searches run where ``cluster`` says (``train.common.cluster.Engine``).
     Returns the summary rows (per agent: every cell, then "overall").
     """
