@@ -516,7 +516,7 @@ class BlindOptimalPolicy(PlannedPolicy):
         """Find (or recall) the plan of the fall ``env`` just began."""
         self._env = env
         self.prepare(env.config, [env.scenario])
-        self._plan = self._plans[self._key(env.scenario)]
+        self._plan = self.plan(env.scenario)
         self._step = 0
         self._switch = None
 

@@ -477,7 +477,7 @@ class OptimalPolicy(PlannedPolicy):
         """Find (or recall) the plan of the episode ``env`` just began."""
         self._env = env
         self.prepare(env.config, [env.scenario])
-        self._plan = self._plans[self._key(env.scenario)]
+        self._plan = self.plan(env.scenario)
         self._step = 0
 
     def act(self, obs: np.ndarray) -> np.ndarray:

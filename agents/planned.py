@@ -116,6 +116,10 @@ class PlannedPolicy:
         self.store(search, plans, write=False)
         return None
 
+    def plan(self, scenario: FallScenario) -> Any:
+        """The plan of ``scenario`` (KeyError before ``prepare`` or ``store`` gave it one)."""
+        return self._plans[self._key(scenario)]
+
     def store(self, search: Any, plans: Sequence[Any], write: bool = True) -> None:
         """Take in the plans of ``search`` (and write its cache file, if it has one)."""
         if write and search.path is not None:

@@ -143,9 +143,7 @@ def test_plans_are_cached_by_fall_and_a_damaged_cache_is_searched_again(tmp_path
     policy.store(search, search.run())
     again = BlindOptimalPolicy(SMALL)
     assert again.search_for(CONFIG, FALLS[:1], cache=tmp_path) is None  # read back
-    assert again._plans[again._key(FALLS[0])].episode_return == (
-        policy._plans[policy._key(FALLS[0])].episode_return
-    )
+    assert again.plan(FALLS[0]).episode_return == policy.plan(FALLS[0]).episode_return
     search.path.write_bytes(b"truncated")
     assert BlindOptimalPolicy(SMALL).search_for(CONFIG, FALLS[:1], cache=tmp_path) is not None
     other = BlindOptimalPolicy(dataclasses.replace(SMALL, ground_seed=1))

@@ -60,7 +60,7 @@ def search(
     if job is not None:
         with Stage(name, total=policy.search_steps, unit="batch") as bar:
             policy.store(job, job.run(bar.advance))
-    plans = [policy._plans[policy._key(s)] for s in scenarios]
+    plans = [policy.plan(s) for s in scenarios]
     return policy, plans, time.perf_counter() - start
 
 
