@@ -342,8 +342,9 @@ def optimise(
         mean = elite.mean(axis=1)
         std = np.maximum(elite.std(axis=1), cem.min_std)
         tick(1)
-    if cem.fine_iterations <= 0:
+    if cem.fine_iterations <= 0 and not any(warm_plans):
         return [Plan(best[s], knot_times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
+    # the second stage plays the warm sequences exactly (not at the knots): with no iterations too
     return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans, tick,
                    spent)  # fmt: skip
 
@@ -472,6 +473,34 @@ class OptimalPolicy(PlannedPolicy):
         }
 
     _plans_of = staticmethod(_cached_plans)
+
+    def adopt(
+        self,
+        config: Config,
+        scenarios: Sequence[FallScenario],
+        candidates: Sequence[Sequence[Sequence[float]]],
+    ) -> list[int]:
+        """Take, for each scenario, the best of ``candidates[i]`` (action sequences as played,
+        one action per control step, e.g. another search's episodes on it) in place of its plan
+        where it scores higher, so that the plan stays the best known for its fall; the plan's
+        return is the candidate's, played here exactly. The plans must be known (``prepare``).
+        Returns the indices of the scenarios whose plan was replaced."""
+        if len(candidates) != len(scenarios):
+            raise ValueError(f"candidates must give sequences for {len(scenarios)} scenarios")
+        times = step_times(config)
+        adopted = []
+        for i, (scenario, seqs) in enumerate(zip(scenarios, candidates, strict=True)):
+            if not seqs:
+                continue
+            plan = self.plan(scenario)
+            cand = np.stack([as_played(as_step_plan(a, config)) for a in seqs])
+            returns = episode_returns(config, [scenario], cand[None], times)[0]
+            j = int(np.argmax(returns))
+            if returns[j] > plan.episode_return:
+                self._plans[self._key(scenario)] = Plan(cand[j], times, float(returns[j]),
+                                                        plan.steps)  # fmt: skip
+                adopted.append(i)
+        return adopted
 
     def reset(self, env: ForwardFallEnv) -> None:
         """Find (or recall) the plan of the episode ``env`` just began."""

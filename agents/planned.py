@@ -120,6 +120,11 @@ class PlannedPolicy:
         """The plan of ``scenario`` (KeyError before ``prepare`` or ``store`` gave it one)."""
         return self._plans[self._key(scenario)]
 
+    def forget(self, scenarios: Sequence[FallScenario]) -> None:
+        """Drop the plans of ``scenarios`` (the next ``search_for`` searches them again)."""
+        for s in scenarios:
+            self._plans.pop(self._key(s), None)
+
     def store(self, search: Any, plans: Sequence[Any], write: bool = True) -> None:
         """Take in the plans of ``search`` (and write its cache file, if it has one)."""
         if write and search.path is not None:

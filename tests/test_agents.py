@@ -117,10 +117,12 @@ def _play(env, act, options, on_reset=None) -> tuple[float, list[float]]:
             return total, actions
 
 
-def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence():
+@pytest.mark.parametrize("fine_iterations", [2, 0])
+def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence(fine_iterations):
     """Warm-started from a policy's played actions (here a noisy feedback law standing in for
-    PPO), the plan's return is at least that policy's on the fall, and playing the plan in the
-    environment gives exactly the return the search computed."""
+    PPO), the plan's return is at least that policy's on the fall, with or without the second
+    stage, and playing the plan in the environment gives exactly the return the search
+    computed."""
     options = {"v0": 0.7, "ground_stiffness": 9000.0, "ground_damping": 600.0}
     config = EnvConfig.from_kwargs(**options, impact_penalty_per_speed=4.0)
     env = gym.make("ForwardFall-v0", **options, impact_penalty_per_speed=4.0)
@@ -133,7 +135,7 @@ def test_optimal_plan_plays_its_return_and_beats_every_warm_sequence():
 
     warm_return, warm_actions = _play(env, feedback, options)
     scenario = config.engine().sample(np.random.default_rng(0))
-    cem = CEMConfig(**{**SMALL_CEM, "fine_population": 8, "fine_iterations": 2})
+    cem = CEMConfig(**{**SMALL_CEM, "fine_population": 8, "fine_iterations": fine_iterations})
     plan = optimise(config, [scenario], cem, warm=[[warm_actions]])[0]
     assert plan.episode_return >= warm_return - 1e-12
     policy = agents.make("optimal", cem=cem)

@@ -177,3 +177,48 @@ def test_a_fall_plan_does_not_depend_on_the_falls_searched_with_it():
     np.testing.assert_array_equal(alone[0].prefix, together[1].prefix)
     np.testing.assert_array_equal(alone[0].suffix, together[1].suffix)
     assert alone[0].objective == together[1].objective
+
+
+def test_the_optimum_adopts_a_better_history_and_plays_its_return_but_keeps_a_better_plan():
+    from agents.optimal import CEMConfig, OptimalPolicy
+
+    fall = FALLS[1]
+    weak = OptimalPolicy(CEMConfig(n_knots=4, population=2, iterations=1, fine_iterations=0))
+    weak.prepare(CONFIG, [fall])
+    before = weak.plan(fall).episode_return
+    strong = blind_optimise(CONFIG, [fall], dataclasses.replace(SMALL, iterations=6))[0]
+    blind = BlindOptimalPolicy(SMALL)
+    blind.store(blind.search_for(CONFIG, [fall]), [strong])
+    blind_return, _ = _play(fall, blind)
+    env = ForwardFallEnv(**ENV_KWARGS)
+    env.reset(options=fall.options())
+    # the blind plan as played, recorded by the warm-start path's own runner
+    from train.common.runner import run_episode
+
+    played = run_episode(env, blind, fall.options(), 0, "blind_optimal").actions
+    assert blind_return > before  # the case the adoption is for
+    assert weak.adopt(CONFIG, [fall], [[played]]) == [0]
+    assert weak.plan(fall).episode_return == blind_return
+    total, _ = _play(fall, weak)
+    assert total == blind_return
+    worse = [0.0] * len(played)  # no torque: the passive fall, worse than the blind plan
+    assert weak.adopt(CONFIG, [fall], [[worse]]) == []
+    assert weak.plan(fall).episode_return == blind_return
+
+
+def test_an_evaluation_gives_the_optimum_the_blind_plans_that_beat_it_on_their_own_fall():
+    from agents.optimal import CEMConfig, OptimalPolicy
+    from train.common.runner import make_env, play_agents
+
+    env = make_env("ForwardFall-v0", **ENV_KWARGS)
+    weak = OptimalPolicy(CEMConfig(n_knots=4, population=2, iterations=1, fine_iterations=0))
+    blind = BlindOptimalPolicy(SMALL)
+    scenarios = [f.options() for f in FALLS]
+    episodes = play_agents(env, scenarios, [], [("optimal", weak), ("blind_optimal", blind)],
+                           [range(len(FALLS))])  # fmt: skip
+    for i, fall in enumerate(FALLS):
+        sighted, seen_blind = weak.plan(fall).episode_return, blind.plan(fall).episode_return
+        assert sighted >= seen_blind
+        total, info = _play(fall, weak)
+        assert total == sighted
+        assert episodes["optimal"][i].peak_force_y == info["peak_force_y"]

@@ -13,7 +13,8 @@ the agents are those that support it (``agents.AGENTS``). Held-out set: ``--scen
 ranges with its own seed (``train/common/scenarios.py``). Envelope (``--envelope``,
 ForwardFall-v0 and -v1): 36 stratified cells; ``--optimal`` adds the optimal agent and
 ``--blind-optimal`` the blind optimum, whose plans are cached in ``runs/optimal_cache``
-(``--cache``). Outputs in ``--out`` (default: the first
+(``--cache``); with both, the optimal agent then searches again from the blind plans that beat
+its own on their fall. Outputs in ``--out`` (default: the first
 run, or ``<first run>/envelope``): ``results.md`` / ``envelope.md``, CSV files of the summary
 and of every fall, and for the held-out set the figures and ``fall.gif``. Every input is
 checked before any work (the statistics, tables and figures: ``train/common/``).

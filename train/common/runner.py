@@ -157,7 +157,9 @@ def play_agents(
     """Every agent's episode on every fall: ``policies`` first, then each agent of ``searched``
     after its search over each group of falls (one search per group, its plans cached in
     ``cache`` if given), warm-started from what the others played (``warm_starts``). The
-    searches run on ``engine`` (``train.common.cluster``) when there are several, else here."""
+    searches run on ``engine`` (``train.common.cluster``) when there are several, else here.
+    Last, the per-fall optimum takes any later search's episode that beats its plan on the fall
+    and searches that fall again from it (``_search_again_where_beaten``)."""
     labels = labels or [""] * len(scenarios)
 
     def play(name: str, policy: Any) -> list[Episode]:
@@ -171,30 +173,86 @@ def play_agents(
         return eps
 
     episodes = {name: play(name, policy) for name, policy in policies}
+    drawn: dict[str, list[list[Any]]] = {}
     for name, policy in searched:
         warm = warm_starts(episodes, len(scenarios))
-        start = time.perf_counter()
         # every group's falls drawn first, in order: the draws do not depend on where the
         # searches then run
-        falls = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
-        searches = [policy.search_for(env.config, f, cache=cache, warm=[warm[i] for i in g])
-                    for f, g in zip(falls, groups, strict=True)]  # fmt: skip
-        todo = [(g, s) for g, s in enumerate(searches) if s is not None]
-        if len(todo) == 1 or (todo and engine is None):
-            for g, search in todo:  # in this process, a bar on the search's batches
-                desc = f"{name}: search {g + 1}/{len(groups)} ({len(groups[g])} falls)"
-                with Stage(desc, total=getattr(policy, "search_steps", 0), unit="batch") as bar:
-                    policy.store(search, search.run(bar.advance))
-                print(f"{desc} done after {time.perf_counter() - start:.0f} s", flush=True)
-        elif todo:
-            desc = f"{name}: {len(todo)} searches ({sum(len(groups[g]) for g, _ in todo)} falls)"
-            pending = [s for _, s in todo]
-            keep = functools.partial(_keep_plans, policy, pending)  # each as its search ends
-            engine.map(_run_search, pending, desc, unit="search", done=keep)
-            print(f"{desc} done on {engine.where()} after {time.perf_counter() - start:.0f} s",
-                  flush=True)  # fmt: skip
+        drawn[name] = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
+        group_warm = [[warm[i] for i in g] for g in groups]
+        _search_groups(name, policy, env.config, drawn[name], group_warm, cache, engine)
         episodes[name] = play(name, policy)
+    for k, (name, policy) in enumerate(searched):
+        later = [n for n, _ in searched[k + 1 :]]
+        if hasattr(policy, "adopt") and later:
+            _search_again_where_beaten(name, policy, env, groups, drawn[name], later, episodes,
+                                       cache, engine)  # fmt: skip
+            episodes[name] = play(name, policy)
     return episodes
+
+
+def _search_groups(
+    name: str,
+    policy: Any,
+    config: Any,
+    falls: list[list[Any]],
+    warm: list[list[Any]],
+    cache: Path | None,
+    engine: Engine | None,
+) -> None:
+    """``policy``'s plans of every group of ``falls`` (one search per group, warm-started from
+    ``warm``, cached), on ``engine`` when there are several searches to run, else here."""
+    start = time.perf_counter()
+    searches = [policy.search_for(config, f, cache=cache, warm=w)
+                for f, w in zip(falls, warm, strict=True)]  # fmt: skip
+    todo = [(g, s) for g, s in enumerate(searches) if s is not None]
+    if len(todo) == 1 or (todo and engine is None):
+        for g, search in todo:  # in this process, a bar on the search's batches
+            desc = f"{name}: search {g + 1}/{len(falls)} ({len(falls[g])} falls)"
+            with Stage(desc, total=getattr(policy, "search_steps", 0), unit="batch") as bar:
+                policy.store(search, search.run(bar.advance))
+            print(f"{desc} done after {time.perf_counter() - start:.0f} s", flush=True)
+    elif todo:
+        desc = f"{name}: {len(todo)} searches ({sum(len(falls[g]) for g, _ in todo)} falls)"
+        pending = [s for _, s in todo]
+        keep = functools.partial(_keep_plans, policy, pending)  # each as its search ends
+        engine.map(_run_search, pending, desc, unit="search", done=keep)
+        print(f"{desc} done on {engine.where()} after {time.perf_counter() - start:.0f} s",
+              flush=True)  # fmt: skip
+
+
+def _search_again_where_beaten(
+    name: str,
+    policy: Any,
+    env: FallEnv,
+    groups: list[range],
+    falls: list[list[Any]],
+    later: list[str],
+    episodes: dict[str, list[Episode]],
+    cache: Path | None,
+    engine: Engine | None,
+) -> None:
+    """A per-fall optimum (an agent with ``adopt``) searched before another search (the blind
+    optimum, which starts from its plans) takes the later search's episode where it scores
+    higher on the fall, then searches those falls again from every agent's episodes (the later
+    one's among them): an open-loop history that is better on the fall bounds the optimum from
+    below, wherever it was found (the blind optimum arrested 55 falls of the envelope that the
+    sighted search alone did not)."""
+    beaten = []
+    for g, f in zip(groups, falls, strict=True):
+        candidates = [[episodes[n][i].actions for n in later] for i in g]
+        beaten.append(policy.adopt(env.config, f, candidates))
+    n = sum(len(b) for b in beaten)
+    print(f"{name}: {n} of {sum(len(g) for g in groups)} plans beaten by {', '.join(later)}'s "
+          "on their own fall, searched again from them", flush=True)  # fmt: skip
+    if not n:
+        return
+    warm = warm_starts(episodes, len(episodes[name]))
+    again = [[g[j] for j in b] for g, b in zip(groups, beaten, strict=True) if b]
+    again_falls = [[f[j] for j in b] for f, b in zip(falls, beaten, strict=True) if b]
+    policy.forget([fall for f in again_falls for fall in f])
+    _search_groups(f"{name} (again)", policy, env.config, again_falls,
+                   [[warm[i] for i in g] for g in again], cache, engine)  # fmt: skip
 
 
 def _keep_plans(policy: Any, searches: list, i: int, plans: Any) -> None:
