@@ -16,8 +16,10 @@ The run folder (``--out``; default ``runs/<env id>/ppo_seed<SEED>``) receives ``
 (every command that trained it), ``tb/`` (TensorBoard, with the task metrics), ``monitor.csv``
 (every training episode; a resumed run appends to it), ``checkpoints/``, ``best/`` (best model by
 periodic evaluation, with its VecNormalize statistics; none with ``--no-eval``),
-``evaluations.npz``, and at the end ``model.zip`` + ``vecnormalize.pkl`` (and the safe
-``vecnormalize.npz`` the project reads, ``train/common/run_files.py``) and the comparison
+``evaluations.npz``, ``cloning.json`` (with ``bc_falls`` > 0: the behaviour-cloning warm start
+from ``optimal``'s plans, ``train/common/cloning.py``: falls, losses, seconds), and at the end
+``model.zip`` + ``vecnormalize.pkl`` (and the safe ``vecnormalize.npz`` the project reads,
+``train/common/run_files.py``) and the comparison
 (``results.md``, CSV, plots, GIF; not with ``--no-comparison``). The folder is locked while the
 run writes it; a fresh run goes only into a folder without files of its own.
 Ctrl-C, SIGTERM or a crash saves the model and statistics before exiting; ``--resume RUN``
@@ -30,6 +32,7 @@ model. Seeds: ``train/common/seeds.py``; the training itself: ``train/common/tra
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import shlex
 import signal
@@ -49,6 +52,7 @@ import torch
 from stable_baselines3.common.callbacks import BaseCallback
 
 from fallenv.progress import Stage
+from train.common.cloning import demonstrations, warm_start
 from train.common.cluster import ClusterError, Engine, check_cluster, cores
 from train.common.config import (
     DEFAULT_CONFIG,
@@ -59,9 +63,9 @@ from train.common.config import (
     read_run_config,
 )
 from train.common.evaluation import evaluate_runs
-from train.common.run_files import RunFileError, RunLock, foreign_files, read_model
+from train.common.run_files import RunFileError, RunLock, atomic_write, foreign_files, read_model
 from train.common.seeds import MAX_SEED, SeedRun, parse_seeds, train_on_worker
-from train.common.training import Terminated, build, prepare_run, resume_files, train
+from train.common.training import Terminated, build, prepare_run, resume_files, save, train
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -243,6 +247,8 @@ def main(
     print(f"{cfg.env_id}; threads: torch {torch.get_num_threads()}, "
           f"numba {numba.config.NUMBA_NUM_THREADS}")  # fmt: skip
     try:
+        if cfg.bc_falls and not args.resume:  # a resumed run was cloned when it began
+            _clone(model, cfg, run, runs_dir / "optimal_cache")
         seconds = train(model, eval_env, monitor, cfg, run, bool(args.resume), extra_callbacks,
                         periodic_eval=not args.no_eval)  # fmt: skip
     finally:  # also when interrupted: a --resume in this process must not find it held
@@ -254,6 +260,18 @@ def main(
         evaluate_runs([run], out=run, n_scenarios=args.eval_scenarios,
                       cache=runs_dir / "optimal_cache")  # fmt: skip
     return run
+
+
+def _clone(model: Any, cfg: TrainConfig, run: Path, cache: Path) -> None:
+    """The behaviour-cloning warm start (``bc_falls``), saved at once as the run's model: an
+    interrupt after it resumes PPO from the clone (the plans are cached as each search ends)."""
+    info = warm_start(model, cfg, cache, Engine(None))
+    atomic_write(run / "cloning.json", lambda tmp: Path(tmp).write_text(json.dumps(info)))
+    save(model, run)
+    print(f"cloned from {info['falls']} optimal episodes ({info['arrested']} arrested) in "
+          f"{info['demonstration_seconds'] + info['cloning_seconds']:.0f} s (search and "
+          f"play {info['demonstration_seconds']:.0f} s); loss {info['losses'][0]:.3f} -> "
+          f"{info['losses'][-1]:.3f}")  # fmt: skip
 
 
 def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Path) -> list[Path]:
@@ -276,7 +294,8 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
         p.error(f"--out {args.out}: exists and is not a folder")
     config = Path(args.config or DEFAULT_CONFIG)
     try:  # every error before any run starts
-        env_id = load(config, [*args.overrides, "torch_threads=1"], env_id=args.env).env_id
+        cfg = load(config, [*args.overrides, "torch_threads=1"], env_id=args.env)
+        env_id = cfg.env_id
     except ConfigError as e:
         p.error(str(e))
     runs = [run_folder(runs_dir, env_id, s) for s in seeds]
@@ -288,12 +307,16 @@ def run_seeds(p: argparse.ArgumentParser, args: argparse.Namespace, runs_dir: Pa
         cmd = [sys.executable, str(Path(__file__).resolve()), "--seed", str(seed)]
         # the runs are compared pooled, below; each keeps its periodic evaluation
         skip = "--no-eval" if args.no_eval else "--no-comparison"
-        cmd += ["--out", str(run), skip, "--config", str(config.resolve()), "--env", env_id]
+        cmd += ["--out", str(run), skip, "--config", str(config.resolve()), "--env", env_id,
+                "--runs-dir", str(runs_dir.resolve())]  # fmt: skip
         if args.timesteps is not None:
             cmd += ["--timesteps", str(args.timesteps)]
         return [*cmd, *args.overrides]
 
     engine = Engine(args.cluster)
+    if cfg.bc_falls:  # one search of the demonstrations for all: each run reads them cached
+        demonstrations(cfg.env_id, cfg.env_arguments(), cfg.bc_falls, runs_dir / "optimal_cache",
+                       engine)  # fmt: skip
     if engine.where() not in ("local", "serial"):
         _seeds_on_cluster(engine, seeds, runs, command, args.threads)
     else:

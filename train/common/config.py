@@ -127,6 +127,9 @@ SETTINGS: dict[str, Setting] = {
     "n_eval_episodes": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
     "n_eval_envs": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
     "checkpoint_freq": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
+    "bc_falls": Setting((int,), ">= 0 (0: no cloning)", lambda v: v >= 0, project=True),
+    "bc_epochs": Setting((int,), ">= 1", lambda v: v >= 1, project=True),
+    "bc_learning_rate": Setting((float,), "> 0", lambda v: 0 < v < math.inf, project=True),
 }
 """Every key a configuration may hold."""
 
@@ -202,6 +205,13 @@ class TrainConfig:
     (SB3's ``evaluate_policy``); a config without it gets the 8 every run had before."""
     checkpoint_freq: int = 500_000
     """steps between checkpoints (model and VecNormalize statistics)."""
+    bc_falls: int = 0
+    """falls of the training distribution whose ``optimal`` plans the policy is fitted to before
+    PPO starts (behaviour cloning, ``train/common/cloning.py``); 0: PPO from scratch."""
+    bc_epochs: int = 30
+    """passes of the cloning over the demonstrations."""
+    bc_learning_rate: float = 1e-3
+    """Adam's step size in the cloning."""
 
     # --- what the settings become ---
     def ppo_kwargs(self) -> dict[str, Any]:

@@ -180,7 +180,7 @@ def play_agents(
         # searches then run
         drawn[name] = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
         group_warm = [[warm[i] for i in g] for g in groups]
-        _search_groups(name, policy, env.config, drawn[name], group_warm, cache, engine)
+        search_groups(name, policy, env.config, drawn[name], group_warm, cache, engine)
         episodes[name] = play(name, policy)
     for k, (name, policy) in enumerate(searched):
         later = [n for n, _ in searched[k + 1 :]]
@@ -191,18 +191,19 @@ def play_agents(
     return episodes
 
 
-def _search_groups(
+def search_groups(
     name: str,
     policy: Any,
     config: Any,
     falls: list[list[Any]],
-    warm: list[list[Any]],
+    warm: list[list[Any]] | None,
     cache: Path | None,
     engine: Engine | None,
 ) -> None:
     """``policy``'s plans of every group of ``falls`` (one search per group, warm-started from
     ``warm``, cached), on ``engine`` when there are several searches to run, else here."""
     start = time.perf_counter()
+    warm = warm if warm is not None else [None] * len(falls)
     searches = [policy.search_for(config, f, cache=cache, warm=w)
                 for f, w in zip(falls, warm, strict=True)]  # fmt: skip
     todo = [(g, s) for g, s in enumerate(searches) if s is not None]
@@ -251,7 +252,7 @@ def _search_again_where_beaten(
     again = [[g[j] for j in b] for g, b in zip(groups, beaten, strict=True) if b]
     again_falls = [[f[j] for j in b] for f, b in zip(falls, beaten, strict=True) if b]
     policy.forget([fall for f in again_falls for fall in f])
-    _search_groups(f"{name} (again)", policy, env.config, again_falls,
+    search_groups(f"{name} (again)", policy, env.config, again_falls,
                    [[warm[i] for i in g] for g in again], cache, engine)  # fmt: skip
 
 
