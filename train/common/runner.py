@@ -184,9 +184,10 @@ def play_agents(
         episodes[name] = play(name, policy)
     for k, (name, policy) in enumerate(searched):
         later = [n for n, _ in searched[k + 1 :]]
-        if hasattr(policy, "adopt") and later:
-            _search_again_where_beaten(name, policy, env, groups, drawn[name], later, episodes,
-                                       cache, engine)  # fmt: skip
+        if not (hasattr(policy, "adopt") and later):
+            continue
+        if _search_again_where_beaten(name, policy, env, groups, drawn[name], later, episodes,
+                                      cache, engine):  # fmt: skip
             episodes[name] = play(name, policy)
     return episodes
 
@@ -232,13 +233,13 @@ def _search_again_where_beaten(
     episodes: dict[str, list[Episode]],
     cache: Path | None,
     engine: Engine | None,
-) -> None:
+) -> int:
     """A per-fall optimum (an agent with ``adopt``) searched before another search (the blind
     optimum, which starts from its plans) takes the later search's episode where it scores
     higher on the fall, then searches those falls again from every agent's episodes (the later
     one's among them): an open-loop history that is better on the fall bounds the optimum from
     below, wherever it was found (the blind optimum arrested 55 falls of the envelope that the
-    sighted search alone did not)."""
+    sighted search alone did not). Returns how many plans were beaten."""
     beaten = []
     for g, f in zip(groups, falls, strict=True):
         candidates = [[episodes[n][i].actions for n in later] for i in g]
@@ -247,13 +248,14 @@ def _search_again_where_beaten(
     print(f"{name}: {n} of {sum(len(g) for g in groups)} plans beaten by {', '.join(later)}'s "
           "on their own fall, searched again from them", flush=True)  # fmt: skip
     if not n:
-        return
+        return 0
     warm = warm_starts(episodes, len(episodes[name]))
     again = [[g[j] for j in b] for g, b in zip(groups, beaten, strict=True) if b]
     again_falls = [[f[j] for j in b] for f, b in zip(falls, beaten, strict=True) if b]
     policy.forget([fall for f in again_falls for fall in f])
     search_groups(f"{name} (again)", policy, env.config, again_falls,
                    [[warm[i] for i in g] for g in again], cache, engine)  # fmt: skip
+    return n
 
 
 def _keep_plans(policy: Any, searches: list, i: int, plans: Any) -> None:
