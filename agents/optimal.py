@@ -488,17 +488,20 @@ class OptimalPolicy(PlannedPolicy):
         if len(candidates) != len(scenarios):
             raise ValueError(f"candidates must give sequences for {len(scenarios)} scenarios")
         times = step_times(config)
+        todo = [i for i, seqs in enumerate(candidates) if seqs]
+        if not todo:
+            return []
+        n = max(len(candidates[i]) for i in todo)
+        # all scenarios in one batch (each row steps as it would alone), padded to n candidates
+        cand = np.stack([_pad([as_played(as_step_plan(a, config)) for a in candidates[i]], n)
+                         for i in todo])  # fmt: skip
+        returns = episode_returns(config, [scenarios[i] for i in todo], cand, times)
         adopted = []
-        for i, (scenario, seqs) in enumerate(zip(scenarios, candidates, strict=True)):
-            if not seqs:
-                continue
-            plan = self.plan(scenario)
-            cand = np.stack([as_played(as_step_plan(a, config)) for a in seqs])
-            returns = episode_returns(config, [scenario], cand[None], times)[0]
-            j = int(np.argmax(returns))
-            if returns[j] > plan.episode_return:
-                self._plans[self._key(scenario)] = Plan(cand[j], times, float(returns[j]),
-                                                        plan.steps)  # fmt: skip
+        for row, i in enumerate(todo):
+            plan, j = self.plan(scenarios[i]), int(np.argmax(returns[row]))
+            best = float(returns[row, j])
+            if best > plan.episode_return:
+                self._plans[self._key(scenarios[i])] = Plan(cand[row, j], times, best, plan.steps)
                 adopted.append(i)
         return adopted
 
