@@ -23,6 +23,7 @@ from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
 from fallenv.envs.paper.task import OBS_NAMES
 from train.blind_bound import ENV_KWARGS
+from train.common.runner import make_env, play_agents, run_episode
 from train.common.scenarios import GROUNDS
 
 CONFIG = EnvConfig.from_kwargs(**ENV_KWARGS)
@@ -190,12 +191,8 @@ def test_the_optimum_adopts_a_better_history_and_plays_its_return_but_keeps_a_be
     blind = BlindOptimalPolicy(SMALL)
     blind.store(blind.search_for(CONFIG, [fall]), [strong])
     blind_return, _ = _play(fall, blind)
-    env = ForwardFallEnv(**ENV_KWARGS)
-    env.reset(options=fall.options())
     # the blind plan as played, recorded by the warm-start path's own runner
-    from train.common.runner import run_episode
-
-    played = run_episode(env, blind, fall.options(), 0, "blind_optimal").actions
+    played = run_episode(ForwardFallEnv(**ENV_KWARGS), blind, fall.options(), 0, "b").actions
     assert blind_return > before  # the case the adoption is for
     assert weak.adopt(CONFIG, [fall], [[played]]) == [0]
     assert weak.plan(fall).episode_return == blind_return
@@ -208,7 +205,6 @@ def test_the_optimum_adopts_a_better_history_and_plays_its_return_but_keeps_a_be
 
 def test_an_evaluation_gives_the_optimum_the_blind_plans_that_beat_it_on_their_own_fall():
     from agents.optimal import CEMConfig, OptimalPolicy
-    from train.common.runner import make_env, play_agents
 
     env = make_env("ForwardFall-v0", **ENV_KWARGS)
     weak = OptimalPolicy(CEMConfig(n_knots=4, population=2, iterations=1, fine_iterations=0))

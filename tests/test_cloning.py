@@ -109,7 +109,7 @@ def test_bad_cloning_settings_name_the_setting():
 
 
 def test_the_curves_count_the_cloning_in_the_clock_and_find_the_first_time_a_level_is_reached(
-    tmp_path, capsys
+    tmp_path, capsys, monkeypatch
 ):
     from train import cloning_curves
 
@@ -124,13 +124,9 @@ def test_the_curves_count_the_cloning_in_the_clock_and_find_the_first_time_a_lev
         if bc:
             (run / "cloning.json").write_text(json.dumps({"demonstration_seconds": bc - 5,
                                                           "cloning_seconds": 5.0}))  # fmt: skip
-    monkey_window = cloning_curves.WINDOW
-    cloning_curves.WINDOW = 2
-    try:
-        cloning_curves.main([str(tmp_path / "scratch"), str(tmp_path / "cloned"),
-                             "--out", str(tmp_path / "c.png"), "--levels", "-20"])  # fmt: skip
-    finally:
-        cloning_curves.WINDOW = monkey_window
+    monkeypatch.setattr(cloning_curves, "WINDOW", 2)
+    cloning_curves.main([str(tmp_path / "scratch"), str(tmp_path / "cloned"),
+                         "--out", str(tmp_path / "c.png"), "--levels", "-20"])  # fmt: skip
     lines = capsys.readouterr().out.splitlines()
     scratch = next(line for line in lines if line.startswith("| scratch"))
     cloned = next(line for line in lines if line.startswith("| cloned"))
