@@ -465,9 +465,19 @@ class OptimalPolicy(PlannedPolicy):
 
     @staticmethod
     def _arrays(plans: Sequence[Plan]) -> dict[str, np.ndarray]:
+        # plans of one file share their knot times: where a first-stage plan (on its knots)
+        # meets per-step ones (``remember``), it is written at the control steps it plays
+        times = max((p.knot_times for p in plans), key=len)
         return {
-            "knots": np.stack([p.knots for p in plans]),
-            "knot_times": plans[0].knot_times,
+            "knots": np.stack(
+                [
+                    p.knots
+                    if np.array_equal(p.knot_times, times)
+                    else _interp(times, p.knot_times, p.knots)
+                    for p in plans
+                ]
+            ),
+            "knot_times": times,
             "returns": np.array([p.episode_return for p in plans]),
             "steps": np.array([p.steps for p in plans], dtype=np.int64),
         }

@@ -116,6 +116,37 @@ class PlannedPolicy:
         self.store(search, plans, write=False)
         return None
 
+    def _best_path(self, config: Any, scenarios: Sequence[FallScenario], cache: Path) -> Path:
+        from fallenv.core.jit import sources_digest
+
+        key = repr((config, self.cem, [self._key(s) for s in scenarios], sources_digest()))
+        return Path(cache) / f"{self.name}-best-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+
+    def recall(self, config: Any, scenarios: Sequence[FallScenario], cache: Path) -> bool:
+        """Take in the best plans any evaluation found for exactly these falls (``remember``),
+        whatever it warm-started from; False (nothing taken) if there are none in ``cache``."""
+        plans = self._plans_of(self._best_path(config, scenarios, cache), len(scenarios))
+        if plans is None:
+            return False
+        for s, plan in zip(scenarios, plans, strict=True):
+            self._plans[self._key(s)] = plan
+        return True
+
+    def remember(self, config: Any, scenarios: Sequence[FallScenario], cache: Path) -> None:
+        """Keep in ``cache``, per fall of ``scenarios``, the higher-return plan of the one known
+        here and the one remembered before, for ``recall`` (the plans must be known)."""
+        path = self._best_path(config, scenarios, cache)
+        plans = [self.plan(s) for s in scenarios]
+        before = self._plans_of(path, len(scenarios))
+        if before is not None:
+            pairs = list(zip(plans, before, strict=True))
+            plans = [p if p.episode_return >= q.episode_return else q for p, q in pairs]
+            if all(p is q for p, (_, q) in zip(plans, pairs, strict=True)):
+                return  # nothing better than what is kept
+        path.parent.mkdir(parents=True, exist_ok=True)
+        arrays = self._arrays(plans)
+        atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
+
     def plan(self, scenario: FallScenario) -> Any:
         """The plan of ``scenario`` (KeyError before ``prepare`` or ``store`` gave it one)."""
         return self._plans[self._key(scenario)]

@@ -14,7 +14,8 @@ ranges with its own seed (``train/common/scenarios.py``). Envelope (``--envelope
 ForwardFall-v0 and -v1): 36 stratified cells; ``--optimal`` adds the optimal agent and
 ``--blind-optimal`` the blind optimum, whose plans are cached in ``runs/optimal_cache``
 (``--cache``); with both, the optimal agent then searches again from the blind plans that beat
-its own on their fall. Outputs in ``--out`` (default: the first
+its own on their fall. ``--reuse-plans`` starts the optimal agent from the best plans earlier
+evaluations kept for the same falls. Outputs in ``--out`` (default: the first
 run, or ``<first run>/envelope``): ``results.md`` / ``envelope.md``, CSV files of the summary
 and of every fall, and for the held-out set the figures and ``fall.gif``. Every input is
 checked before any work (the statistics, tables and figures: ``train/common/``).
@@ -72,6 +73,11 @@ def main(argv: list[str] | None = None) -> None:
                         "e.g. --blind-cem iterations=60")  # fmt: skip
     p.add_argument("--cache", default=str(RUNS / "optimal_cache"),
                    help="the optimal agent's plans (default runs/optimal_cache)")  # fmt: skip
+    p.add_argument("--reuse-plans", action="store_true",
+                   help="start the optimal agent from the best plans any earlier evaluation "
+                        "kept in --cache for these falls, searching again only the falls where "
+                        "an agent given here beats them (results then depend on the cache's "
+                        "history; without it they depend on the agents given alone)")  # fmt: skip
     p.add_argument("--cluster", default=None, metavar="ADDRESS",
                    help="--envelope --optimal: where the cells' searches run: "
                         + ADDRESS_FORMS)  # fmt: skip
@@ -105,7 +111,7 @@ def main(argv: list[str] | None = None) -> None:
     agent_kwargs = {name: {"cem": c} for name, c in (("optimal", cem), ("blind_optimal", blind_cem))
                     if c is not None}  # fmt: skip
     common = {"agent_kwargs": agent_kwargs or None,
-              "cache": Path(args.cache), "env_id": args.env,
+              "cache": Path(args.cache), "reuse": args.reuse_plans, "env_id": args.env,
               "config": Path(args.config)}  # fmt: skip
     try:
         if args.envelope:

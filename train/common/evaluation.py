@@ -121,12 +121,14 @@ def evaluate_runs(
     cache: Path | None = None,
     env_id: str | None = None,
     config: Path = DEFAULT_CONFIG,
+    reuse: bool = False,
 ) -> list[dict]:
     """Every agent that supports the runs' environment (PPO from each run, pooled) on the
     held-out set; writes the outputs and returns the summary rows.
 
     ``agent_kwargs`` maps an agent's name to extra arguments of its factory (for instance the
-    optimal agent's search settings); ``cache`` is where the optimal agent keeps its plans.
+    optimal agent's search settings); ``cache`` is where the optimal agent keeps its plans
+    (with ``reuse``, it starts from the best of them: ``train.common.runner.play_agents``).
     Where the environment has the paper's baseline mode, ``baseline_prescribed`` (the arms
     following (20) exactly, whatever torque (21) needs) is played too, for reference.
     """
@@ -147,7 +149,7 @@ def evaluate_runs(
     )
     # One search over all the falls (the held-out set is small).
     episodes = play_agents(env, scenarios, policies, searched, [range(len(scenarios))],
-                           cache=cache)  # fmt: skip
+                           cache=cache, reuse=reuse)  # fmt: skip
     policies += searched
     if _has_baseline_mode(env_id):
         base_env = make_env(env_id, **{**env_kwargs, "mode": "baseline"})
@@ -205,13 +207,15 @@ def evaluate_envelope(
     config: Path = DEFAULT_CONFIG,
     cluster: str | None = None,
     blind_optimal: bool = False,
+    reuse: bool = False,
 ) -> list[dict]:
     """Every agent (PPO from each run, pooled) on the envelope's cells; writes the outputs.
 
     The optimal agent runs only with ``optimal=True``, the blind optimum only with
     ``blind_optimal=True`` (after the optimal agent, whose plans are among its warm starts);
     their plans are cached cell by cell in ``cache`` (if given), so an interrupted evaluation
-    resumes and a repeated one is quick.
+    resumes and a repeated one is quick; with ``reuse`` the optimal agent starts from the best
+    plans any earlier evaluation kept there (``train.common.runner.play_agents``).
     The cells' searches run where ``cluster`` says (``train.common.cluster.Engine``).
     Returns the summary rows (per agent: every cell, then "overall").
     """
@@ -248,7 +252,7 @@ def evaluate_envelope(
         cell_falls.append(range(first, first + len(falls)))
         first += len(falls)
     episodes = play_agents(env, scenarios, policies, searched, cell_falls, labels, cache,
-                           Engine(cluster))  # fmt: skip
+                           Engine(cluster), reuse)  # fmt: skip
     groups = dict(episodes)
     if len(ppo_names) > 1:  # every run on its own, and pooled
         groups["ppo"] = [e for n in ppo_names for e in episodes[n]]

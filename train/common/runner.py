@@ -153,13 +153,18 @@ def play_agents(
     labels: list[str] | None = None,
     cache: Path | None = None,
     engine: Engine | None = None,
+    reuse: bool = False,
 ) -> dict[str, list[Episode]]:
     """Every agent's episode on every fall: ``policies`` first, then each agent of ``searched``
     after its search over each group of falls (one search per group, its plans cached in
     ``cache`` if given), warm-started from what the others played (``warm_starts``). The
     searches run on ``engine`` (``train.common.cluster``) when there are several, else here.
     Last, the per-fall optimum takes any later search's episode that beats its plan on the fall
-    and searches that fall again from it (``_search_again_where_beaten``)."""
+    and searches that fall again from it (``_search_again_where_beaten``).
+
+    A per-fall optimum (an agent with ``adopt``) keeps its best plans per group in ``cache``
+    (``remember``); with ``reuse`` it starts from them instead of searching a group afresh
+    (``_search_from_best``), so evaluating new runs costs a search only where they beat it."""
     labels = labels or [""] * len(scenarios)
 
     def play(name: str, policy: Any) -> list[Episode]:
@@ -179,8 +184,11 @@ def play_agents(
         # every group's falls drawn first, in order: the draws do not depend on where the
         # searches then run
         drawn[name] = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
-        group_warm = [[warm[i] for i in g] for g in groups]
-        search_groups(name, policy, env.config, drawn[name], group_warm, cache, engine)
+        if reuse and cache is not None and hasattr(policy, "adopt"):
+            _search_from_best(name, policy, env.config, groups, drawn[name], warm, cache, engine)
+        else:
+            group_warm = [[warm[i] for i in g] for g in groups]
+            search_groups(name, policy, env.config, drawn[name], group_warm, cache, engine)
         episodes[name] = play(name, policy)
     for k, (name, policy) in enumerate(searched):
         later = [n for n, _ in searched[k + 1 :]]
@@ -189,6 +197,10 @@ def play_agents(
         if _search_again_where_beaten(name, policy, env, groups, drawn[name], later, episodes,
                                       cache, engine):  # fmt: skip
             episodes[name] = play(name, policy)
+    for name, policy in searched:
+        if cache is not None and hasattr(policy, "adopt"):
+            for f in drawn[name]:
+                policy.remember(env.config, f, cache)
     return episodes
 
 
@@ -247,15 +259,60 @@ def _search_again_where_beaten(
     n = sum(len(b) for b in beaten)
     print(f"{name}: {n} of {sum(len(g) for g in groups)} plans beaten by {', '.join(later)}'s "
           "on their own fall, searched again from them", flush=True)  # fmt: skip
-    if not n:
-        return 0
-    warm = warm_starts(episodes, len(episodes[name]))
+    if n:
+        warm = warm_starts(episodes, len(episodes[name]))
+        _search_again(name, policy, env.config, groups, falls, beaten, warm, cache, engine)
+    return n
+
+
+def _search_from_best(
+    name: str,
+    policy: Any,
+    config: Any,
+    groups: list[range],
+    falls: list[list[Any]],
+    warm: list[list[Any]],
+    cache: Path,
+    engine: Engine | None,
+) -> None:
+    """``reuse``: each group's best plans from earlier evaluations (``recall``), whatever they
+    were warm-started from; where an episode of ``warm`` (this evaluation's agents) scores
+    higher on its fall, the plan takes it and that fall is searched again from ``warm``, so
+    the plans stay at least every agent's. Groups without remembered plans are searched."""
+    recalled = [policy.recall(config, f, cache) for f in falls]
+    fresh = [g for g, r in enumerate(recalled) if not r]
+    search_groups(name, policy, config, [falls[g] for g in fresh],
+                  [[warm[i] for i in groups[g]] for g in fresh], cache, engine)  # fmt: skip
+    beaten = [policy.adopt(config, f, [warm[i] for i in g]) if r else []
+              for g, f, r in zip(groups, falls, recalled, strict=True)]  # fmt: skip
+    n = sum(len(b) for b in beaten)
+    m = sum(len(g) for g, r in zip(groups, recalled, strict=True) if r)
+    print(
+        f"{name}: best plans of {sum(recalled)} of {len(falls)} groups recalled; {n} of their "
+        f"{m} falls beaten by an agent's episode, searched again from them",
+        flush=True,
+    )
+    if n:
+        _search_again(name, policy, config, groups, falls, beaten, warm, cache, engine)
+
+
+def _search_again(
+    name: str,
+    policy: Any,
+    config: Any,
+    groups: list[range],
+    falls: list[list[Any]],
+    beaten: list[list[int]],
+    warm: list[list[Any]],
+    cache: Path | None,
+    engine: Engine | None,
+) -> None:
+    """Search the ``beaten`` falls of each group (indices into it) again from ``warm``."""
     again = [[g[j] for j in b] for g, b in zip(groups, beaten, strict=True) if b]
     again_falls = [[f[j] for j in b] for f, b in zip(falls, beaten, strict=True) if b]
     policy.forget([fall for f in again_falls for fall in f])
-    search_groups(f"{name} (again)", policy, env.config, again_falls,
-                   [[warm[i] for i in g] for g in again], cache, engine)  # fmt: skip
-    return n
+    search_groups(f"{name} (again)", policy, config, again_falls,
+                  [[warm[i] for i in g] for g in again], cache, engine)  # fmt: skip
 
 
 def _keep_plans(policy: Any, searches: list, i: int, plans: Any) -> None:
