@@ -162,9 +162,8 @@ class Plan:
     """environment steps the search played for this fall (its cost; 0 if not known)."""
 
     def action(self, t: float) -> np.ndarray:
-        """The A values of the action at time t (s)."""
-        k = self.knots.reshape(len(self.knot_times), -1)
-        return np.array([np.interp(t, self.knot_times, k[:, a]) for a in range(k.shape[1])])
+        """The A values of the action at time t (s), interpolated as the search played them."""
+        return _actions_at(self.knots.reshape(1, len(self.knot_times), -1), self.knot_times, t)[0]
 
 
 def action_size(config: Config) -> int:
@@ -206,7 +205,8 @@ def episode_returns(
     running = np.arange(n_s * n_c)  # the candidates still falling, as the batch's rows
     length = np.zeros(n_s * n_c, dtype=np.int64)
     for k in range(config.max_episode_steps):
-        batch.step(_actions_at(flat, knot_times, k * config.control_dt))
+        # rounded as a policy hands them over, so that playing the plan replays these actions
+        batch.step(as_played(_actions_at(flat, knot_times, k * config.control_dt)))
         length[running] += 1
         out = batch.out
         total[running] += out[:, Out.REWARD]

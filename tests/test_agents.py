@@ -177,10 +177,26 @@ def test_elite_weights_fall_with_rank_and_sum_to_one(n):
     assert np.array_equal(elite_weights(n, "equal"), np.full(n, 1.0 / n))
 
 
+def test_a_plan_of_the_first_stage_alone_plays_its_return_exactly():
+    """A plan between knots (no second stage, no warm start) is played as the search played
+    it: interpolated the same way and rounded to float32 as a policy hands it over."""
+    options = {"v0": 0.45, "ground_stiffness": 22000.0, "ground_damping": 900.0}
+    config = EnvConfig.from_kwargs(**options)
+    env = gym.make("ForwardFall-v0", **options)
+    cem = CEMConfig(n_knots=4, population=4, iterations=2, fine_iterations=0)
+    scenario = config.engine().sample(np.random.default_rng(0))
+    plan = optimise(config, [scenario], cem)[0]
+    assert len(plan.knot_times) == 4  # the case: a plan on its knots, not per step
+    policy = agents.make("optimal", cem=cem)
+    policy._plans[policy._key(scenario)] = plan
+    played, _ = _play(env, policy.act, options, on_reset=policy.reset)
+    assert played == plan.episode_return
+
+
 def _returns_stepping_every_row(config, scenarios, knots, knot_times):
     """The search's returns as computed before candidates were dropped when their fall ended:
     every row stepped to the end of the longest episode, rewards after the end ignored."""
-    from agents.optimal import FallBatch, _actions_at, _outputs
+    from agents.optimal import FallBatch, _actions_at, _outputs, as_played
     from fallenv.core.rows import flag
 
     n_s, n_c, n_k = knots.shape[:3]
@@ -191,7 +207,7 @@ def _returns_stepping_every_row(config, scenarios, knots, knot_times):
     flat = knots.reshape(n_s * n_c, n_k, -1)
     total, done = np.zeros(n_s * n_c), np.zeros(n_s * n_c, dtype=bool)
     for k in range(config.max_episode_steps):
-        batch.step(_actions_at(flat, knot_times, k * config.control_dt))
+        batch.step(as_played(_actions_at(flat, knot_times, k * config.control_dt)))
         total += np.where(done, 0.0, batch.out[:, out_fields.REWARD])
         done |= flag(batch.out[:, out_fields.TERMINATED]) | flag(batch.out[:, out_fields.TRUNCATED])
         if done.all():

@@ -43,7 +43,7 @@ def test_recall_takes_what_remember_kept_and_remember_keeps_the_better_plan_per_
     assert fresh.recall(CONFIG, FALLS, tmp_path)
     for f in FALLS:
         assert fresh.plan(f).episode_return == weak.plan(f).episode_return
-        assert _play(f, fresh)[0] == _play(f, weak)[0]
+        assert _play(f, fresh)[0] == weak.plan(f).episode_return
     # other falls, or another search setting, are other groups
     assert not OptimalPolicy(WEAK).recall(CONFIG, FALLS[:2], tmp_path)
     assert not OptimalPolicy(STRONG).recall(CONFIG, FALLS, tmp_path)
