@@ -14,6 +14,7 @@ statistics', which are of single observations, or the environment's at ``reset``
 
 from __future__ import annotations
 
+import argparse
 import warnings
 from pathlib import Path
 from typing import Any
@@ -31,9 +32,33 @@ from train.common.run_files import (
     stats_path,
 )
 
+WHICH = "'final', 'best' or the steps of a checkpoint (RUN/checkpoints/ppo_<steps>_steps.zip)"
+"""What ``which`` may be: the final model, the best by periodic evaluation, or a checkpoint."""
+
+
+def check_which(which: str) -> str:
+    """``which`` itself if it names a model (``WHICH``), else ValueError saying what may."""
+    if which in ("final", "best") or (which.isdigit() and which.isascii()):
+        return which
+    raise ValueError(f"which: must be {WHICH}, got {which!r}")
+
+
+def which_option(text: str) -> str:
+    """The argparse ``type`` of the scripts' ``--which``: ``check_which`` as a usage error."""
+    try:
+        return check_which(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from e
+
 
 def _paths(run: Path, which: str) -> tuple[Path, Path]:
-    """(model zip, statistics ``.npz``) of a run: ``which`` is "final" or "best"."""
+    """(model zip, statistics ``.npz``) of a run's model ``which`` (``WHICH``)."""
+    check_which(which)
+    if which not in ("final", "best"):
+        model = run / "checkpoints" / f"ppo_{int(which)}_steps.zip"
+        if not model.is_file():
+            raise FileNotFoundError(f"{model} not found: no checkpoint of {run} at {which} steps")
+        return model, run / "checkpoints" / f"ppo_vecnormalize_{int(which)}_steps.npz"
     folder = run / "best" if which == "best" else run
     model = folder / ("best_model.zip" if which == "best" else "model.zip")
     if not model.is_file():
@@ -51,7 +76,7 @@ def _read(run: Path, which: str) -> tuple[Path, ModelFiles, Statistics]:
 
 def model_files(run: str | Path, which: str = "final") -> tuple[Path, Path]:
     """(model zip, statistics ``.npz``) of a run, both checked readable (before any work):
-    ``which`` is "final" or "best"; ``RunFileError`` naming the file otherwise."""
+    ``which`` as ``WHICH`` says; ``RunFileError`` naming the file otherwise."""
     _read(Path(run), which)
     return _paths(Path(run), which)
 

@@ -125,6 +125,8 @@ def _fake_run(path: Path, model: bool = True) -> Path:
         (["{run}", "--scenarios", "0"], "--scenarios: must be >= 1"),
         (["{run}", "--out", "{file}"], "exists and is not a folder"),
         (["{run}", "{other}"], "pool only runs of one training distribution"),
+        (["{run}", "--which", "12"], "no checkpoint of"),
+        (["{run}", "--which", "last"], "must be 'final', 'best' or the steps of a checkpoint"),
     ],
 )
 def test_inputs_are_checked_before_any_work(tmp_path, capsys, monkeypatch, argv, match):
@@ -144,6 +146,28 @@ def test_inputs_are_checked_before_any_work(tmp_path, capsys, monkeypatch, argv,
     assert match in capsys.readouterr().err
     assert not (tmp_path / "missing").exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["empty", "file", "other", "run"]
+
+
+def test_which_plays_a_checkpoint_of_the_run(tmp_path):
+    from stable_baselines3 import PPO
+
+    from agents.ppo import PPOPolicy
+    from train.common.config import read_run_config
+    from train.common.run_files import save_vecnormalize
+    from train.common.training import build
+
+    run = _fake_run(tmp_path / "run")
+    # a checkpoint with other weights than the final model, named as train/ppo.py names them
+    model = build(replace(read_run_config(run)[0], n_envs=2), seed=1, n_eval_envs=1)[0]
+    (run / "checkpoints").mkdir()
+    save_vecnormalize(model.get_vec_normalize_env(), run / "checkpoints" /
+                      "ppo_vecnormalize_2048_steps.pkl")  # fmt: skip
+    model.save(run / "checkpoints" / "ppo_2048_steps.zip")
+    ckpt = PPOPolicy(run, which="2048").model.policy.state_dict()
+    saved = PPO.load(run / "checkpoints" / "ppo_2048_steps.zip").policy.state_dict()
+    final = PPOPolicy(run).model.policy.state_dict()
+    assert all(np.array_equal(ckpt[k].numpy(), saved[k].numpy()) for k in saved)
+    assert not all(np.array_equal(ckpt[k].numpy(), final[k].numpy()) for k in final)
 
 
 # --- the envelope --------------------------------------------------------------------------------

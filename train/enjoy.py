@@ -34,7 +34,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 import yaml
 
 import agents
-from agents.ppo import model_files
+from agents.ppo import model_files, which_option
 from train.common.config import ConfigError, read_run_config
 from train.common.runner import make_env
 
@@ -82,7 +82,8 @@ def main(argv: list[str] | None = None) -> list[dict]:
     p.add_argument("run", help="run folder of train/ppo.py")
     p.add_argument("--episodes", type=int, default=3)
     p.add_argument("--video", default=None, metavar="FILE.mp4", help="record instead of a window")
-    p.add_argument("--which", choices=("final", "best"), default="final", help="which model")
+    p.add_argument("--which", type=which_option, default="final",
+                   help="PPO model: final, best or the steps of a checkpoint")  # fmt: skip
     p.add_argument("--seed", type=int, default=0, help="episode i resets with seed + i")
     p.add_argument("overrides", nargs="*", metavar="key=value", help="scenario overrides")
     args = p.parse_intermixed_args(argv)

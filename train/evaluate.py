@@ -31,6 +31,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 # isort: split
 
 from agents.blind_optimal import BlindCEM
+from agents.ppo import which_option
 from train.common.cluster import ADDRESS_FORMS, ClusterError, check_cluster
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import (
@@ -53,7 +54,8 @@ def main(argv: list[str] | None = None) -> None:
                    help="for baselines alone: the training config whose --env section (default "
                         "its first) gives the environment's arguments")  # fmt: skip
     p.add_argument("--scenarios", type=int, default=N_SCENARIOS, help="held-out set size")
-    p.add_argument("--which", choices=("final", "best"), default="final", help="PPO model")
+    p.add_argument("--which", type=which_option, default="final",
+                   help="PPO model: final, best or the steps of a checkpoint")  # fmt: skip
     p.add_argument("--no-gif", action="store_true")
     p.add_argument("--envelope", action="store_true", help="the stratified envelope instead")
     p.add_argument("--falls-per-cell", type=int, default=FALLS_PER_CELL,

@@ -29,7 +29,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 import numpy as np
 
 import agents
-from agents.ppo import model_files
+from agents.ppo import model_files, which_option
 from fallenv.envs.elbow import ForwardFallElbowEnv
 from fallenv.envs.elbow.task import OBS_NAMES
 from train.common.config import ConfigError, excitation_run
@@ -130,7 +130,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("runs", nargs="+", help="run folders of train/ppo.py (ForwardFallElbow-v0)")
     p.add_argument("--falls-per-cell", type=int, default=5, help="falls of each envelope cell")
     p.add_argument("--out", default=None, help="output folder (default: RUN/landings)")
-    p.add_argument("--which", choices=("final", "best"), default="final", help="PPO model")
+    p.add_argument("--which", type=which_option, default="final",
+                   help="PPO model: final, best or the steps of a checkpoint")  # fmt: skip
     args = p.parse_args(argv)
     if args.falls_per_cell < 1:
         p.error("--falls-per-cell: must be >= 1")

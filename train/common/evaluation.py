@@ -12,7 +12,7 @@ from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
-from agents.ppo import model_files
+from agents.ppo import check_which, model_files
 from fallenv.envs.registration import spec_of
 from train.common.cluster import Engine
 from train.common.config import DEFAULT_CONFIG, ConfigError, load, read_run_config
@@ -73,8 +73,10 @@ def check_inputs(
     ``count_option`` names ``n_scenarios`` in errors (``--falls-per-cell`` for the envelope)."""
     if n_scenarios < 1:
         raise InputError(f"{count_option}: must be >= 1, got {n_scenarios}")
-    if which not in ("final", "best"):
-        raise InputError(f"which: must be 'final' or 'best', got {which!r}")
+    try:
+        check_which(which)
+    except ValueError as e:
+        raise InputError(str(e)) from e
     trained = []
     for run in runs:
         if not run.is_dir():
