@@ -72,6 +72,19 @@ def test_run_bootstrap_widens_with_the_spread_between_runs():
     assert hi2 - lo2 > 5 * (hi1 - lo1)
 
 
+def test_the_pooled_arrest_rate_is_over_the_arrestable_falls_with_each_run(tmp_path):
+    # ppo[1] misses the first 9 of the 36 arrestable falls (cell a): 75 % alone, 87.5 % pooled
+    rows = [r if not (r[0] == "ppo[1]" and r[1] < 9) else (*r[:3], 0, False, True, 1.0)
+            for r in _falls({"ppo[0]": 1.02, "ppo[1]": 1.02})]  # fmt: skip
+    agents = acceptance.read(_write(tmp_path / "e.csv", rows))
+    ppos = {k: v for k, v in agents.items() if k.startswith("ppo")}
+    (line,) = acceptance.arrest_lines(ppos, agents)
+    assert line.startswith("Arrested, of the 36 arrestable falls: 87.5% [")
+    assert line.endswith("per run 75.0%, 100.0%.")
+    low, high = (float(x) for x in line.split("[")[1].split("]")[0].replace("%", "").split(", "))
+    assert low < 87.5 < high
+
+
 def test_missing_optimal_is_refused(tmp_path):
     path = _write(tmp_path / "e.csv", [r for r in _falls({"ppo": 1.0}) if r[0] != "optimal"])
     with pytest.raises(SystemExit):

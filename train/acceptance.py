@@ -25,7 +25,8 @@ and agent; PPO's runs are ``ppo`` or ``ppo[0]``, ``ppo[1]``...) and writes ``acc
   95 % interval from a two-level bootstrap that resamples runs (with replacement) and, inside,
   falls stratified by cell, so the spread between seeds widens it (rliable's point: report
   run-level uncertainty), and the probability that PPO's peak is below a baseline's on a fall
-  (ties count half), with its interval.
+  (ties count half), with its interval; the arrested share of the arrestable falls, pooled the
+  same way and run by run.
 """
 
 from __future__ import annotations
@@ -380,8 +381,25 @@ def pooled_report(
             f"| {b} | {i_p:.3f} [{i_lo:.3f}, {i_hi:.3f}] | {m_p:.3f} [{m_lo:.3f}, "
             f"{m_hi:.3f}] | {w_p:.2f} [{w_lo:.2f}, {w_hi:.2f}] |"
         )
-    lines.append("")
+    lines += ["", *arrest_lines(ppos, agents), ""]
     return lines
+
+
+def arrest_lines(ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, Fall]]) -> list:
+    """The runs' arrested share of the arrestable falls: pooled with the two-level bootstrap's
+    interval, and each run's, lowest to highest (empty without an optimum)."""
+    if "optimal" not in agents:
+        return []
+    opt = agents["optimal"]
+    falls = sorted(i for i in next(iter(ppos.values())) if opt[i].arrested)
+    if not falls:
+        return []
+    cells = np.array([opt[i].cell for i in falls])
+    arrested = np.array([[float(p[i].arrested) for i in falls] for p in ppos.values()])
+    share, lo, hi = run_bootstrap(arrested, cells, np.mean)
+    each = ", ".join(f"{r:.1%}" for r in sorted(arrested.mean(axis=1)))
+    return [f"Arrested, of the {len(falls)} arrestable falls: {share:.1%} [{lo:.1%}, {hi:.1%}] "
+            f"pooled (95 %, runs then falls by cell); per run {each}."]  # fmt: skip
 
 
 def label(cell: str) -> str:
