@@ -85,6 +85,23 @@ def test_the_pooled_arrest_rate_is_over_the_arrestable_falls_with_each_run(tmp_p
     assert low < 87.5 < high
 
 
+def test_the_misses_are_counted_where_they_happen_with_their_trunk_speed(tmp_path):
+    # ppo[1] misses 9 arrestable falls of cell a: 3 with the hands landed at 1.5x the
+    # optimum's peak, 6 without landing them; the trunk at 1.0 m/s in all
+    rows = []
+    for r in _falls({"ppo[0]": 1.02, "ppo[1]": 1.02}):
+        if r[0] == "ppo[1]" and r[1] < 9:
+            r = (*r[:3], 1.5 * (800 + r[1]) if r[1] < 3 else 0, False, True, 1.0)
+        rows.append(r)
+    agents = acceptance.read(_write(tmp_path / "e.csv", rows))
+    ppos = {k: v for k, v in agents.items() if k.startswith("ppo")}
+    lines = acceptance.miss_lines(ppos, agents)
+    assert "| a | 9 of 40 | 1.00 | 1.500 (3) |" in lines
+    assert "| all | 9 of 72 | 1.00 | 1.500 (3) |" in lines
+    assert not any(line.startswith("| b |") for line in lines)
+    assert acceptance.miss_lines({"ppo[0]": ppos["ppo[0]"]}, agents) == []
+
+
 def test_missing_optimal_is_refused(tmp_path):
     path = _write(tmp_path / "e.csv", [r for r in _falls({"ppo": 1.0}) if r[0] != "optimal"])
     with pytest.raises(SystemExit):

@@ -27,6 +27,8 @@ and agent; PPO's runs are ``ppo`` or ``ppo[0]``, ``ppo[1]``...) and writes ``acc
   run-level uncertainty), and the probability that PPO's peak is below a baseline's on a fall
   (ties count half), with its interval; the arrested share of the arrestable falls, pooled the
   same way and run by run.
+- **Where the arrestable falls are missed**, over all runs, by v0 bin and ground: how many,
+  the trunk's impact speed in them, and PPO's peak against the optimum's where the hands landed.
 """
 
 from __future__ import annotations
@@ -402,6 +404,43 @@ def arrest_lines(ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, F
             f"pooled (95 %, runs then falls by cell); per run {each}."]  # fmt: skip
 
 
+def miss_lines(ppos: dict[str, dict[int, Fall]], agents: dict[str, dict[int, Fall]]) -> list:
+    """Where the runs miss the arrestable falls, by the first two parts of the cell (v0 bin and
+    ground): the misses over all runs, the trunk's median impact speed in them, and the median
+    of PPO's peak over the optimum's where the hands landed (a peak above 0 N)."""
+    if "optimal" not in agents:
+        return []
+    opt = agents["optimal"]
+    groups: dict[str, list[tuple[Fall, Fall]]] = defaultdict(list)
+    totals: dict[str, int] = defaultdict(int)
+    for p in ppos.values():
+        for i, f in p.items():
+            if opt[i].arrested:
+                key = " / ".join(f.cell.split(" | ")[:2])
+                totals[key] += 1
+                if not f.arrested:
+                    groups[key].append((f, opt[i]))
+    missed = [m for ms in groups.values() for m in ms]
+    if not missed:
+        return []
+    header = ("| v0 / ground | missed, of the arrestable falls x runs | median trunk impact "
+              "speed, m/s | median peak / optimum's (the hands landed) |")  # fmt: skip
+    lines = [f"### Where the arrestable falls are missed ({len(ppos)} runs)", "", header,
+             "|---|---:|---:|---:|"]  # fmt: skip
+
+    def row(name: str, ms: list[tuple[Fall, Fall]], total: int) -> str:
+        speeds = [f.speed for f, _ in ms if math.isfinite(f.speed)]
+        ratios = [f.peak / o.peak for f, o in ms if f.peak > 0 and o.peak > 0]
+        speed = f"{np.median(speeds):.2f}" if speeds else "-"
+        ratio = f"{np.median(ratios):.3f} ({len(ratios)})" if ratios else "-"
+        return f"| {name} | {len(ms)} of {total} | {speed} | {ratio} |"
+
+    for key in sorted(groups, key=lambda k: -len(groups[k])):
+        lines.append(row(key, groups[key], totals[key]))
+    lines += [row("all", missed, sum(totals.values())), ""]
+    return lines
+
+
 def label(cell: str) -> str:
     """A cell's label for a markdown table cell (its parts joined by '/', not '|')."""
     return cell.replace(" | ", " / ")
@@ -477,6 +516,7 @@ def main(argv: list[str] | None = None) -> int:
         rows += seed_rows
     if len(ppos) > 1:
         lines += pooled_report(ppos, agents, targets)
+    lines += miss_lines(ppos, agents)
     text = "\n".join(lines)
     print(text)
     out = Path(args.out) if args.out else path.parent
