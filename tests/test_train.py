@@ -364,7 +364,9 @@ def test_envelope_evaluation_with_ppo_and_a_cached_optimum(tiny_run, tmp_path, m
     rows = envelope("env", "cache")  # the 36 cells' searches on the default local cluster
     agents_seen = {r["agent"] for r in rows}
     assert {"passive", "exponential", "optimal", "ppo"} <= agents_seen
-    assert len(list((tmp_path / "cache").glob("optimal-*.npz"))) == 36  # one per cell
+    cached = [p.name for p in (tmp_path / "cache").glob("optimal-*.npz")]
+    assert sum(not n.startswith("optimal-best-") for n in cached) == 36  # a search per cell
+    assert sum(n.startswith("optimal-best-") for n in cached) == 36  # and its best plans
     overall = {r["agent"]: r for r in rows if r["cell"] == "overall"}
     assert all(r["n"] == 36 for r in overall.values())
     assert "ppo vs exponential" in (tmp_path / "env" / "envelope.md").read_text()
