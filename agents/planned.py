@@ -28,6 +28,11 @@ def load_arrays(path: Path, names: Sequence[str]) -> dict[str, np.ndarray] | Non
     return arrays
 
 
+def _cache_file(cache: Path, prefix: str, key: tuple) -> Path:
+    """The cache file of ``prefix`` for ``key`` (everything its plans depend on)."""
+    return Path(cache) / f"{prefix}-{hashlib.sha256(repr(key).encode()).hexdigest()[:20]}.npz"
+
+
 class PlannedPolicy:
     """Plans by fall: ``prepare(config, scenarios)`` searches many falls in one batch before an
     evaluation (``search_for`` then ``store``, to run the search elsewhere), otherwise ``reset``
@@ -105,10 +110,9 @@ class PlannedPolicy:
                 for a in seqs:
                     warm_digest.update(np.asarray(a, dtype=np.float64).tobytes() + b"|")
                 warm_digest.update(b"#")
-            key = repr((config, self.cem, [self._key(s) for s in todo], sources_digest(),
-                        warm_digest.hexdigest() if todo_warm else None))  # fmt: skip
-            name = hashlib.sha256(key.encode()).hexdigest()[:20]
-            path = Path(cache) / f"{self.name}-{name}.npz"
+            key = (config, self.cem, [self._key(s) for s in todo], sources_digest(),
+                   warm_digest.hexdigest() if todo_warm else None)  # fmt: skip
+            path = _cache_file(cache, self.name, key)
         search = self._search(config, todo, todo_warm, path)
         plans = self._plans_of(path, len(todo)) if path is not None else None
         if plans is None:
@@ -119,8 +123,8 @@ class PlannedPolicy:
     def _best_path(self, config: Any, scenarios: Sequence[FallScenario], cache: Path) -> Path:
         from fallenv.core.jit import sources_digest
 
-        key = repr((config, self.cem, [self._key(s) for s in scenarios], sources_digest()))
-        return Path(cache) / f"{self.name}-best-{hashlib.sha256(key.encode()).hexdigest()[:20]}.npz"
+        key = (config, self.cem, [self._key(s) for s in scenarios], sources_digest())
+        return _cache_file(cache, f"{self.name}-best", key)
 
     def recall(self, config: Any, scenarios: Sequence[FallScenario], cache: Path) -> bool:
         """Take in the best plans any evaluation found for exactly these falls (``remember``),
@@ -140,9 +144,10 @@ class PlannedPolicy:
         before = self._plans_of(path, len(scenarios))
         if before is not None:
             pairs = list(zip(plans, before, strict=True))
-            plans = [p if p.episode_return >= q.episode_return else q for p, q in pairs]
-            if all(p is q for p, (_, q) in zip(plans, pairs, strict=True)):
-                return  # nothing better than what is kept
+            mine = [p.episode_return >= q.episode_return for p, q in pairs]
+            if not any(mine):
+                return  # nothing here as good as what is kept
+            plans = [p if m else q for (p, q), m in zip(pairs, mine, strict=True)]
         path.parent.mkdir(parents=True, exist_ok=True)
         arrays = self._arrays(plans)
         atomic_write(path, lambda tmp: np.savez(tmp, **arrays))
