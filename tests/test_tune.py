@@ -6,6 +6,7 @@ import os
 import re
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -158,6 +159,19 @@ def test_a_pruned_trial_stops_training_at_its_first_evaluation(tmp_path):
     (trial,) = study.trials
     assert trial.state == optuna.trial.TrialState.PRUNED
     assert list(trial.intermediate_values) == [1]  # reported once, then stopped
+
+
+@pytest.mark.slow
+def test_a_trial_leaves_nothing_in_the_temporary_directory(tmp_path, monkeypatch):
+    # SB3's default logger (no TensorBoard, verbose=0) made an empty SB3-<time> folder there
+    temp = tmp_path / "temp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    space = tune.Space(_space(tmp_path, n_timesteps=1024), BASE)
+    study = optuna.create_study(direction="maximize")
+    study.optimize(tune.make_objective(space, 0, "test"), n_trials=1)
+    assert study.trials[0].state == optuna.trial.TrialState.COMPLETE
+    assert list(temp.glob("SB3-*")) == []
 
 
 def test_journal_storage_url(tmp_path):

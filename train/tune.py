@@ -40,6 +40,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 import optuna
 import yaml
+from stable_baselines3.common.logger import Logger
 
 from train.common.callbacks import TaskEvalCallback
 from train.common.config import (
@@ -282,6 +283,9 @@ def make_objective(space: Space, seed: int, worker: str):
             n_eval_episodes=cfg.n_eval_episodes,
             eval_freq=max(cfg.eval_freq // cfg.n_envs, 1),
         )
+        # a logger without outputs: SB3's own, with no TensorBoard folder and verbose=0, makes
+        # an empty SB3-<time> folder in the temporary directory per trial
+        model.set_logger(Logger(folder=None, output_formats=[]))
         model.learn(cfg.n_timesteps, callback=callback)
         if callback.pruned:
             raise optuna.TrialPruned(f"pruned after {callback.n_evals} evaluations")
