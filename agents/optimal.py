@@ -77,6 +77,11 @@ class CEMConfig:
     """how the second stage refits its mean and spread to the elite: "log", weights falling with
     the logarithm of the rank as in CMA-ES (Hansen 2016, arXiv:1604.00772, eq. 49); "equal",
     the elite's plain mean and spread (the search before 0.3)."""
+    exchange_every: int = 0
+    """second-stage iterations between exchanges of the best plans among the falls searched
+    together (0: none). In an exchange every fall plays every other fall's best plan and
+    takes it where it scores higher, its search then centred there; with exchanges, one comes
+    before the first iteration and one after the last. Each costs one episode per other fall."""
 
     def __post_init__(self) -> None:
         """Every setting in its range, before any search (a NaN init_std failed mid-search and
@@ -84,6 +89,7 @@ class CEMConfig:
         bounds = {
             "n_knots": (2, None), "population": (2, None), "iterations": (1, None),
             "fine_population": (2, None), "fine_iterations": (0, None), "seed": (0, 2**32 - 1),
+            "exchange_every": (0, None),
         }  # fmt: skip
         for name, (low, high) in bounds.items():
             value = getattr(self, name)
@@ -342,7 +348,7 @@ def optimise(
         mean = elite.mean(axis=1)
         std = np.maximum(elite.std(axis=1), cem.min_std)
         tick(1)
-    if cem.fine_iterations <= 0 and not any(warm_plans):
+    if cem.fine_iterations <= 0 and not any(warm_plans) and not cem.exchange_every:
         return [Plan(best[s], knot_times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
     # the second stage plays the warm sequences exactly (not at the knots): with no iterations too
     return _refine(config, scenarios, cem, rng, knot_times, best, best_return, warm_plans, tick,
@@ -351,7 +357,44 @@ def optimise(
 
 def search_steps(cem: CEMConfig) -> int:
     """The batches of episodes ``optimise`` plays (its ``progress`` calls)."""
-    return 1 + cem.iterations + max(cem.fine_iterations, 0)
+    return 1 + cem.iterations + max(cem.fine_iterations, 0) + n_exchanges(cem)
+
+
+def n_exchanges(cem: CEMConfig) -> int:
+    """The exchanges of the second stage (``CEMConfig.exchange_every``): before every
+    ``exchange_every``-th iteration from the first, and after the last."""
+    if not cem.exchange_every:
+        return 0
+    return -(-max(cem.fine_iterations, 0) // cem.exchange_every) + 1
+
+
+def _exchange(
+    config: Config,
+    scenarios: Sequence[FallScenario],
+    best: np.ndarray,
+    best_return: np.ndarray,
+    times: np.ndarray,
+    spent: np.ndarray,
+) -> np.ndarray:
+    """Every scenario plays every other scenario's best plan (per-step actions at ``times``);
+    ``best`` and ``best_return`` take the highest-scoring one where it beats the scenario's
+    own (in place). Returns which scenarios took one.
+
+    Falls of one cell differ by little (a stumble speed), and a search often settles in a
+    different landing for each (the elbow model's kneeling falls: a stiff arm at 1550 N for
+    some, a yielding elbow at 700-1100 N for their neighbours); a neighbour's plan, played
+    open loop as it is, is a candidate like any other and carries the better landing across."""
+    n_s = len(scenarios)
+    if n_s < 2:
+        return np.zeros(n_s, dtype=bool)
+    others = np.stack([np.delete(best, s, axis=0) for s in range(n_s)])
+    returns = episode_returns(config, scenarios, others, times, spent)
+    j = np.argmax(returns, axis=1)
+    top = returns[np.arange(n_s), j]
+    took = top > best_return
+    best[took] = others[took, j[took]]
+    best_return[took] = top[took]
+    return took
 
 
 def _keep_best(
@@ -417,7 +460,12 @@ def _refine(
     mean = best.copy()
     std = np.full((n_s, cem.n_knots, *shape), cem.fine_std)
     w = elite_weights(n_elite, cem.fine_weights)
-    for _ in range(cem.fine_iterations):
+    for k in range(cem.fine_iterations):
+        if cem.exchange_every and k % cem.exchange_every == 0:
+            took = _exchange(config, scenarios, best, best_return, times, spent)
+            # the search goes on around the plan taken, with the first spread
+            mean[took], std[took] = best[took], cem.fine_std
+            tick(1)
         z = rng.standard_normal((n_s, n_c, cem.n_knots, *shape)) * std[:, None]
         noise = np.stack([[_interp(times, noise_times, zz) for zz in zs] for zs in z])
         cand = as_played(mean[:, None] + noise)
@@ -432,6 +480,9 @@ def _refine(
             wr = _along(w[None], elite)
             mean, spread = (wr * elite).sum(axis=1), np.sqrt((wr * elite_z**2).sum(axis=1))
         std = np.maximum(spread, 0.1 * cem.fine_std)
+        tick(1)
+    if cem.exchange_every:
+        _exchange(config, scenarios, best, best_return, times, spent)
         tick(1)
     return [Plan(best[s], times, float(best_return[s]), int(spent[s])) for s in range(n_s)]
 

@@ -190,3 +190,67 @@ def test_reaction_time_holds_every_excitation_and_leaves_the_strategies_alone():
     a, _ = _play(ForwardFallElbowEnv(reaction_time=0.1, **EXCITATIONS), agents.make("natural"))
     b, _ = _play(ForwardFallElbowEnv(**EXCITATIONS), agents.make("natural"))
     assert [i["phi3"] for i in a] == [i["phi3"] for i in b]
+
+
+def _played(env, policy, options):
+    """(actions as played, return) of one episode of ``policy`` (None: zero excitations)."""
+    obs, _ = env.reset(seed=0, options=options)
+    if policy is not None:
+        policy.reset(env)
+    played, total = [], 0.0
+    while True:
+        a = policy.act(obs) if policy is not None else np.zeros(4, np.float32)
+        played.append(a.astype(np.float64).tolist())
+        obs, r, terminated, truncated, _ = env.step(a)
+        total += r
+        if terminated or truncated:
+            return played, total
+
+
+@pytest.mark.parametrize("exchange_every", [0, 1])
+def test_an_exchange_carries_a_neighbours_landing_to_a_fall_that_searched_none(exchange_every):
+    """Two kneeling falls 0.02 m/s apart, searched together: the first starts from the stiff
+    arm's episode (which arrests), the second from zero excitations (the chest lands), with a
+    search too small to find an arrest on its own. With exchanges the second fall's plan
+    scores at least what the first fall's plan scores when played on it (computed here by
+    playing it), and playing each plan gives exactly its return; without, it does not."""
+    from agents.optimal import CEMConfig, OptimalPolicy
+
+    env = ForwardFallElbowEnv(**EXCITATIONS, t_max=1.2, start="kneeling")
+    falls = [{"v0": 0.60}, {"v0": 0.62}]
+    stiff, stiff_return = _played(env, agents.make("stiff_arm"), falls[0])
+    limp, limp_return = _played(env, None, falls[1])
+    scenarios = []
+    for f in falls:
+        env.reset(seed=0, options=f)
+        scenarios.append(env.scenario)
+    cem = CEMConfig(population=2, iterations=1, n_knots=5, horizon=1.2, fine_population=2,
+                    fine_iterations=1, init_std=0.02, fine_std=0.02,
+                    exchange_every=exchange_every)  # fmt: skip
+    optimal = OptimalPolicy(cem)
+    optimal.prepare(env.config, scenarios, warm=[[stiff], [limp]])
+    plans = [optimal.plan(s) for s in scenarios]
+    assert len(plans[0].knots) == env.config.max_episode_steps  # one action per step
+    _, neighbour = _played(env, _Replay(plans[0].knots), falls[1])  # the first plan on fall 2
+    for f, plan in zip(falls, plans, strict=True):
+        assert _played(env, optimal, f)[1] == plan.episode_return
+    assert plans[0].episode_return >= stiff_return
+    if exchange_every:
+        assert plans[1].episode_return >= neighbour > limp_return + 1.0
+    else:
+        assert plans[1].episode_return < neighbour - 1.0  # the chest's penalty: 20 body weights
+
+
+class _Replay:
+    """Plays a fixed sequence of actions, one per control step."""
+
+    def __init__(self, actions):
+        self.actions, self.k = actions, 0
+
+    def reset(self, env):
+        self.k = 0
+
+    def act(self, obs):
+        a = self.actions[self.k]
+        self.k += 1
+        return np.asarray(a, dtype=np.float32)

@@ -5,6 +5,8 @@ from __future__ import annotations
 import io
 import time
 
+import pytest
+
 from agents.optimal import CEMConfig, optimise, search_steps
 from fallenv.envs.paper import EnvConfig
 from fallenv.envs.paper import ForwardFallScenario as Scenario
@@ -41,3 +43,16 @@ def test_the_search_reports_every_batch_it_plays():
     calls = []
     optimise(EnvConfig.from_kwargs(), [Scenario(v0=0.3)], cem, progress=calls.append)
     assert calls == [1] * search_steps(cem) and search_steps(cem) == 5
+
+
+@pytest.mark.parametrize(
+    ("fine_iterations", "every", "batches"), [(0, 1, 4), (3, 2, 9), (4, 2, 10)]
+)
+def test_the_search_reports_its_exchanges_too(fine_iterations, every, batches):
+    # exchanges before iterations 0, every, 2 every, ... and after the last one
+    cem = CEMConfig(population=4, iterations=2, n_knots=6, fine_iterations=fine_iterations,
+                    fine_population=4, exchange_every=every)  # fmt: skip
+    calls = []
+    falls = [Scenario(v0=0.3), Scenario(v0=0.35)]
+    optimise(EnvConfig.from_kwargs(), falls, cem, progress=calls.append)
+    assert calls == [1] * search_steps(cem) and search_steps(cem) == batches
