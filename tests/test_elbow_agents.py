@@ -141,37 +141,16 @@ def test_optimal_in_the_elbow_model_keeps_its_guarantee():
 
     env = ForwardFallElbowEnv(**EXCITATIONS, t_max=1.2, start="kneeling")
     options = {"v0": 0.4}
-    warm, returns = [], []
-    for name in ("stiff_arm", "natural"):
-        obs, _ = env.reset(seed=0, options=options)
-        policy = agents.make(name)
-        policy.reset(env)
-        played, total = [], 0.0
-        while True:
-            a = policy.act(obs)
-            played.append(a.astype(np.float64).tolist())
-            obs, r, terminated, truncated, _ = env.step(a)
-            total += r
-            if terminated or truncated:
-                break
-        warm.append(played)
-        returns.append(total)
+    episodes = [_played(env, agents.make(n), options) for n in ("stiff_arm", "natural")]
+    warm, returns = [a for a, _ in episodes], [r for _, r in episodes]
     env.reset(seed=0, options=options)
     cem = CEMConfig(population=8, iterations=2, n_knots=9, horizon=1.2, fine_population=4,
                     fine_iterations=1)  # fmt: skip
     optimal = OptimalPolicy(cem)
     optimal.prepare(env.config, [env.scenario], warm=[warm])
-    obs, _ = env.reset(seed=0, options=options)
-    optimal.reset(env)
-    plan_return = optimal._plan.episode_return
+    plan_return = optimal.plan(env.scenario).episode_return
     assert plan_return >= max(returns) - 1e-12
-    total = 0.0
-    while True:
-        obs, r, terminated, truncated, _ = env.step(optimal.act(obs))
-        total += r
-        if terminated or truncated:
-            break
-    assert total == plan_return
+    assert _played(env, optimal, options)[1] == plan_return
 
 
 def test_reaction_time_holds_every_excitation_and_leaves_the_strategies_alone():
