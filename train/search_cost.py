@@ -1,18 +1,21 @@
 """What the `optimal` agent's search costs, and what a cheaper one gives up, side by side.
 
     python train/search_cost.py RUN [--envelope-run RUN2] [--old KEY=VALUE ...]
-                                [--new KEY=VALUE ...] [--out runs/search_cost]
+                                [--new KEY=VALUE ...] [--falls-per-cell N] [--out runs/search_cost]
 
 Both settings (``agents.optimal.CEMConfig``; by default ``--old`` is the search before 0.3,
 ``LEGACY``, and ``--new`` today's defaults) search the same falls from the same warm starts (what
 every other agent, PPO of the run included, played on each fall, as ``train/evaluate.py`` does):
-the held-out set of ``RUN`` (the main job's 60 falls) and, with ``--envelope-run`` (a run trained
-over the envelope), one envelope cell of each ground class (v0 [0.5, 1.0), the paper's
-equations, a ground that does not pull). Per set it prints the environment steps per fall that
-each search played (``Plan.steps``: every candidate's episode to its end) and their ratio, the
-wall-clock, and the new optimum against the old, fall by fall: the relative change of the return
-and of the peak hand force of playing the plan (positive: the new optimum is worse). Outputs
-``search_cost.md`` and ``search_cost.csv`` (one row per fall) in ``--out``.
+for a run of the paper's model, the held-out set of ``RUN`` (the main job's 60 falls) and, with
+``--envelope-run`` (a run trained over the envelope), one envelope cell of each ground class (v0
+[0.5, 1.0), the paper's equations, a ground that does not pull); for a run of another model with
+an envelope (ForwardFallElbow-v0), every cell of its envelope (``--falls-per-cell`` falls each,
+as ``train/evaluate.py --envelope`` draws them), one search per cell. Per set it prints the
+environment steps per fall that each search played (``Plan.steps``: every candidate's episode to
+its end) and their ratio, the wall-clock, and the new optimum against the old, fall by fall: the
+relative change of the return and of the peak hand force of playing the plan (positive: the new
+optimum is worse). Outputs ``search_cost.md`` and ``search_cost.csv`` (one row per fall) in
+``--out``.
 """
 
 from __future__ import annotations
@@ -28,20 +31,39 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 import numpy as np
 
+from agents.base import PAPER_IDS
 from agents.optimal import LEGACY, CEMConfig, OptimalPolicy, Plan
 from fallenv.progress import Stage
 from train.common.config import RUNS
 from train.common.evaluation import InputError, check_inputs, parse_cem
 from train.common.runner import make_agents, make_env, run_episode, warm_starts
-from train.common.scenarios import N_SCENARIOS, envelope_scenarios, heldout_scenarios
+from train.common.scenarios import (
+    FALLS_PER_CELL,
+    N_SCENARIOS,
+    envelope_for,
+    envelope_scenarios,
+    heldout_scenarios,
+)
 
 CELL = ("[0.5, 1.0)", "paper", False)
 """(v0 bin, equations, adhesive) of the envelope cells compared, one per ground class."""
 
 
-def fall_sets(run: Path, envelope_run: Path | None) -> list[tuple[str, Path, list[dict]]]:
+def fall_sets(
+    run: Path, envelope_run: Path | None, falls_per_cell: int = FALLS_PER_CELL
+) -> list[tuple[str, Path, list[dict]]]:
     """(name, run whose PPO warm-starts the search, reset options) of each set of falls."""
-    _, env_kwargs = check_inputs([run], None, 1)
+    env_id, env_kwargs = check_inputs([run], None, falls_per_cell, count_option="--falls-per-cell")
+    if env_id not in PAPER_IDS:
+        envelope = envelope_for(env_id)
+        if envelope is None:
+            raise InputError(f"{run}: {env_id} has no envelope; search_cost.py compares "
+                             "the searches on the paper's held-out set or an envelope")  # fmt: skip
+        if envelope_run is not None:
+            raise InputError("--envelope-run: a run of the paper's model; the cells of "
+                             f"{env_id}'s envelope are searched with {run}'s PPO")  # fmt: skip
+        return [(f"envelope: {cell.label}", run, falls)
+                for cell, falls in envelope.scenarios(falls_per_cell)]  # fmt: skip
     sets = [("held-out set", run, heldout_scenarios(N_SCENARIOS, env_kwargs))]
     if envelope_run is not None:
         check_inputs([envelope_run], None, 1)
@@ -69,12 +91,16 @@ def main(argv: list[str] | None = None) -> None:
                    help="the reference settings (default: the search before 0.3)")  # fmt: skip
     p.add_argument("--new", nargs="+", default=None, metavar="KEY=VALUE",
                    help="the settings compared with them (default: today's)")  # fmt: skip
+    p.add_argument("--falls-per-cell", type=int, default=FALLS_PER_CELL,
+                   help=f"falls per envelope cell of a model other than the paper's "
+                        f"(default {FALLS_PER_CELL})")  # fmt: skip
     p.add_argument("--out", default=str(RUNS / "search_cost"), help="output folder")
     args = p.parse_args(argv)
     try:
         old = parse_cem(args.old) if args.old else CEMConfig(**LEGACY)
         new = parse_cem(args.new) if args.new else CEMConfig()
-        sets = fall_sets(Path(args.run), Path(args.envelope_run) if args.envelope_run else None)
+        envelope_run = Path(args.envelope_run) if args.envelope_run else None
+        sets = fall_sets(Path(args.run), envelope_run, args.falls_per_cell)
     except (ValueError, InputError) as e:
         p.error(str(e))
 
