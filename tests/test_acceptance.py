@@ -197,3 +197,26 @@ def test_a_missing_reference_is_refused(tmp_path):
     path = _write(tmp_path / "e.csv", _falls({"ppo": 1.0}))
     with pytest.raises(SystemExit):
         acceptance.main([str(path), "--reference", "blind_optimal"])
+
+
+@pytest.mark.slow
+def test_runs_judges_and_pools_only_the_runs_named(tmp_path):
+    # ppo[1] alone fails; without it the other two pass and pool as two runs
+    path = _write(tmp_path / "e.csv", _falls({"ppo[0]": 1.02, "ppo[1]": 1.20, "ppo[2]": 1.03}))
+    assert acceptance.main([str(path), "--runs", "0,2"]) == 0
+    text = (tmp_path / "acceptance.md").read_text()
+    assert "### ppo[0]" in text and "### ppo[2]" in text and "### ppo[1]" not in text
+    assert "Pooled over 2 runs" in text and "**no**" not in text
+    assert acceptance.main([str(path)]) == 1
+
+
+@pytest.mark.parametrize(
+    ("runs", "match"),
+    [("3", "--runs: the evaluation has no ppo[3] (its runs: ppo[0], ppo[1])"),
+     ("1-0", "--runs: '1-0' is an empty range"), ("a", "--runs: expected A-B")],
+)  # fmt: skip
+def test_runs_that_are_not_in_the_evaluation_are_named(tmp_path, capsys, runs, match):
+    path = _write(tmp_path / "e.csv", _falls({"ppo[0]": 1.02, "ppo[1]": 1.05}))
+    with pytest.raises(SystemExit):
+        acceptance.main([str(path), "--runs", runs])
+    assert match in capsys.readouterr().err

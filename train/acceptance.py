@@ -44,6 +44,8 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
+from train.common.seeds import parse_seeds
+
 
 @dataclass(frozen=True)
 class Targets:
@@ -474,6 +476,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--reference", default="optimal", choices=["optimal", "blind_optimal"],
                    help="the optimum the checks compare with: the per-fall optimum (default), or "
                         "the blind optimum, for a policy that does not see the ground")  # fmt: skip
+    p.add_argument("--runs", default=None, metavar="I-J",
+                   help="judge and pool only these PPO runs, by their index in the evaluation "
+                        "(ppo[I]: e.g. 0-5, or 0,2); default: every run")  # fmt: skip
     args = p.parse_args(argv)
     path = Path(args.episodes)
     if not path.is_file():
@@ -492,6 +497,15 @@ def main(argv: list[str] | None = None) -> int:
     ppos = {k: v for k, v in agents.items() if k == "ppo" or k.startswith("ppo[")}
     if not ppos:
         p.error("the evaluation has no PPO run")
+    if args.runs is not None:
+        try:
+            names = [f"ppo[{i}]" for i in parse_seeds(args.runs)]
+        except ValueError as e:
+            p.error(str(e).replace("--seeds", "--runs").replace("seeds", "runs"))
+        if missing := [n for n in names if n not in ppos]:
+            p.error(f"--runs: the evaluation has no {', '.join(missing)} (its runs: "
+                    f"{', '.join(ppos)})")  # fmt: skip
+        ppos = {n: ppos[n] for n in names}
     if elbow:
         agents["best_strategy"] = best_strategy(agents)
     lines = ["## Acceptance on the held-out envelope", ""]
