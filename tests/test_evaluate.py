@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import csv
 import math
 from dataclasses import replace
 from pathlib import Path
@@ -413,3 +414,34 @@ def test_blind_optimum_settings_from_the_command_line(tmp_path, capsys, monkeypa
     assert seen["blind_optimal"] and seen["agent_kwargs"] == {
         "blind_optimal": {"cem": BlindCEM(iterations=7)}
     }
+
+
+def test_the_held_out_optimum_plans_the_falls_the_episodes_play(tmp_path, monkeypatch):
+    """ForwardFallElbow-v0's held-out options give v0 alone; the start and the surface are drawn
+    per episode from the config's choices. The optimal agent searches once, for the falls as the
+    episodes draw them, so playing its plans searches nothing more (it had searched every
+    played fall again, alone and without warm starts: 264 s in the main job, and an optimum
+    that arrested fewer falls than the stiff arm)."""
+    import agents.optimal as optimal_module
+    from train.common.config import ROOT
+
+    searched = []
+    real = optimal_module.optimise
+
+    def counting(config, scenarios, *args, **kwargs):
+        searched.append(len(scenarios))
+        return real(config, scenarios, *args, **kwargs)
+
+    monkeypatch.setattr(optimal_module, "optimise", counting)
+    text = (ROOT / "configs" / "elbow.yaml").read_text()
+    config = tmp_path / "elbow.yaml"
+    config.write_text(text.replace("  env_kwargs:\n", "  env_kwargs:\n    t_max: 0.6\n", 1))
+    tiny = {"population": 2, "iterations": 1, "n_knots": 3, "horizon": 0.6,
+            "fine_population": 2, "fine_iterations": 1}  # fmt: skip
+    evaluation.evaluate_runs([], out=tmp_path / "out", n_scenarios=4, gif=False,
+                             env_id="ForwardFallElbow-v0", config=config,
+                             agent_kwargs={"optimal": tiny})  # fmt: skip
+    assert searched == [4]
+    with open(tmp_path / "out" / "episodes.csv") as f:
+        played = {(r["start"], r["surface"]) for r in csv.DictReader(f) if r["agent"] == "optimal"}
+    assert len(played) > 1  # the draws differ between falls: the test can tell

@@ -36,7 +36,7 @@ from agents.optimal import LEGACY, CEMConfig, OptimalPolicy, Plan
 from fallenv.progress import Stage
 from train.common.config import RUNS
 from train.common.evaluation import InputError, check_inputs, parse_cem
-from train.common.runner import make_agents, make_env, run_episode, warm_starts
+from train.common.runner import make_agents, make_env, played_scenario, run_episode, warm_starts
 from train.common.scenarios import (
     FALLS_PER_CELL,
     N_SCENARIOS,
@@ -112,7 +112,7 @@ def main(argv: list[str] | None = None) -> None:
         played = {n: [run_episode(env, a, o, i, n) for i, o in enumerate(options)]
                   for n, a in policies}  # fmt: skip
         warm = warm_starts(played, len(options))
-        falls = [env.engine.sample(env.np_random, o) for o in options]
+        falls = [played_scenario(env, o, i) for i, o in enumerate(options)]
         result = {}
         for label, cem in (("old", old), ("new", new)):
             policy = OptimalPolicy(cem)

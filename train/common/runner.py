@@ -109,6 +109,16 @@ def run_episode(
     )
 
 
+def played_scenario(env: FallEnv, options: dict, index: int) -> Any:
+    """The scenario ``run_episode(env, policy, options, index)`` plays: what ``options`` leave
+    open (the elbow model's start and surface on the held-out set, drawn from the environment's
+    choices) is drawn as the episode draws it, from the reset's seed ``index``. A search for
+    another draw (the environment's generator as it happened to be) planned other falls, and
+    the optimal agent then searched each played fall again alone, without warm starts."""
+    env.reset(seed=index, options=options)
+    return env.scenario
+
+
 def make_agents(
     env_id: str,
     runs: Sequence[Path],
@@ -190,7 +200,7 @@ def play_agents(
         warm = warm_starts(episodes, len(scenarios))
         # every group's falls drawn first, in order: the draws do not depend on where the
         # searches then run
-        drawn[name] = [[env.engine.sample(env.np_random, scenarios[i]) for i in g] for g in groups]
+        drawn[name] = [[played_scenario(env, scenarios[i], i) for i in g] for g in groups]
         if reuse and cache is not None and hasattr(policy, "adopt"):
             _search_from_best(name, policy, env.config, groups, drawn[name], warm, cache, engine)
         else:
