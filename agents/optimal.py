@@ -382,7 +382,7 @@ def _exchange(
 
     Falls of one cell differ by little (a stumble speed), and a search often settles in a
     different landing for each (the elbow model's kneeling falls: a stiff arm at 1550 N for
-    some, a yielding elbow at 700-1100 N for their neighbours); a neighbour's plan, played
+    some, a yielding elbow at 700-1200 N for their neighbours); a neighbour's plan, played
     open loop as it is, is a candidate like any other and carries the better landing across."""
     n_s = len(scenarios)
     if n_s < 2:
