@@ -132,13 +132,14 @@ def test_the_curves_count_the_cloning_in_the_clock_and_find_the_first_time_a_lev
     for name, returns, bc in cases:
         run = tmp_path / name
         run.mkdir()
-        rows = [f"{r},100,{10.0 * (i + 1) + (bc or 0.0)},{3000.0 + i},True,False"
+        rows = [f"{r},100,{10.0 * (i + 1) + (bc or 0.0)},{3000.0 + i},{i > 0 or bool(bc)},False"
                 for i, r in enumerate(returns)]  # fmt: skip
         (run / "monitor.csv").write_text(header + "\n".join(rows) + "\n")
         if bc:
             (run / "cloning.json").write_text(json.dumps({"demonstration_seconds": bc - 5,
                                                           "cloning_seconds": 5.0}))  # fmt: skip
     monkeypatch.setattr(cloning_curves, "WINDOW", 2)
+    monkeypatch.setattr(cloning_curves, "FIRST", 4)
     cloning_curves.main([str(tmp_path / "scratch"), str(tmp_path / "cloned"),
                          "--out", str(tmp_path / "c.png"), "--levels", "-20"])  # fmt: skip
     lines = capsys.readouterr().out.splitlines()
@@ -147,4 +148,6 @@ def test_the_curves_count_the_cloning_in_the_clock_and_find_the_first_time_a_lev
     # the rolling mean of 2 first reaches -20 at the 5th episode (50 s), at the 2nd when cloned
     assert scratch.split("|")[-2].strip() == "50 (0.0M)"
     assert cloned.split("|")[2].strip() == "30" and cloned.split("|")[-2].strip() == "50 (0.0M)"
+    # of the first 4 falls, the run from scratch arrested 3 (its first fell), the cloned one 4
+    assert scratch.split("|")[5].strip() == "75.0%" and cloned.split("|")[5].strip() == "100.0%"
     assert (tmp_path / "c.png").is_file()

@@ -21,6 +21,9 @@ import numpy as np
 
 WINDOW = 2000
 """training episodes per rolling mean (the 32 environments end about 2000 falls per 100k steps)."""
+FIRST = 200
+"""training episodes of the table's first arrest rate: the warm start (or the new policy) at
+work, with its exploration noise, before PPO has moved it far."""
 
 
 def read_monitor(run: Path) -> dict[str, np.ndarray]:
@@ -59,9 +62,10 @@ def main(argv: list[str] | None = None) -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(2, 2, figsize=(11, 7), sharey="row")
-    print(f"| run | cloning, s | steps | s | final rolling return | arrested | "
+    print(f"| run | cloning, s | steps | s | arrested, first {FIRST} falls | "
+          f"final rolling return | arrested | "
           f"{' | '.join(f'return >= {v:g}: s (steps)' for v in args.levels)} |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|" + "---:|" * len(args.levels))
+    print("|---|---:|---:|---:|---:|---:|---:|" + "---:|" * len(args.levels))
     for label, run in zip(labels, args.runs, strict=True):
         m = read_monitor(run)
         cloned = run / "cloning.json"
@@ -80,8 +84,10 @@ def main(argv: list[str] | None = None) -> None:
                 continue
             seconds, steps = m["seconds"][at][hit[0]], m["steps"][at][hit[0]]
             reached.append(f"{seconds:.0f} ({steps / 1e6:.1f}M)")
+        first = m["arrested"][:FIRST].mean()
         print(f"| {label} | {bc:.0f} | {m['steps'][-1]:,} | {m['seconds'][-1]:.0f} | "
-              f"{ret[-1]:.2f} | {rate[-1]:.1%} | {' | '.join(reached)} |")  # fmt: skip
+              f"{first:.1%} | {ret[-1]:.2f} | {rate[-1]:.1%} | "
+              f"{' | '.join(reached)} |")  # fmt: skip
     for col, x in enumerate(
         ("wall-clock since the environments were built, s", "environment steps")
     ):
