@@ -102,6 +102,8 @@ def test_the_study_plays_every_agent_under_every_perturbation(tmp_path, capsys):
             assert f"| {name} | none | " in table
             line = next(x for x in table.splitlines() if x.startswith(f"| {name} | none |"))
             assert f"100 % of {sum(r['arrested'] for r in base)}" in line
+            assert line.endswith("| - |")  # no arrest is lost to no error
+    assert "torso impact of the arrests lost" in table
 
 
 def test_bad_falls_are_named(capsys):

@@ -174,11 +174,14 @@ def row(name: str, fall: int, perturbation: Perturbation, e: Any) -> dict:
 
 
 def report(rows: list[dict], names: list[str]) -> str:
-    """The table: per agent and perturbation, arrests (and those kept) and the median peak."""
+    """The table: per agent and perturbation, arrests (and those kept), the median peak of the
+    arrested falls and the median torso impact speed of the arrests lost (a fall arrested
+    without any torso contact has none)."""
     by = {(r["agent"], r["perturbation"], r["fall"]): r for r in rows}
     n = 1 + max(r["fall"] for r in rows)
     lines = [f"| agent | error on the actions | arrested ({n} falls) | its unperturbed arrests "
-             "kept | median peak, one wrist (N, arrested) |", "|---|---|---|---|---|"]  # fmt: skip
+             "kept | median peak, one wrist (N, arrested) | torso impact of the arrests lost "
+             "(median, m/s) |", "|---|---|---|---|---|---|"]  # fmt: skip
     for name in names:
         base = [by[(name, "none", i)]["arrested"] for i in range(n)]
         for perturbation in PERTURBATIONS:
@@ -186,10 +189,13 @@ def report(rows: list[dict], names: list[str]) -> str:
             arrested = [r["arrested"] for r in mine]
             kept = sum(a and b for a, b in zip(arrested, base, strict=True))
             peaks = [r["peak_per_wrist"] for r in mine if r["arrested"]]
+            lost = [r["trunk_speed"] for r, b in zip(mine, base, strict=True)
+                    if b and not r["arrested"] and math.isfinite(r["trunk_speed"])]  # fmt: skip
             share = f"{100 * kept / sum(base):.0f} % of {sum(base)}" if sum(base) else "-"
             peak = f"{np.median(peaks):.0f}" if peaks else "-"
+            speed = f"{np.median(lost):.2f}" if lost else "-"
             lines.append(f"| {name} | {perturbation.label} | {100 * np.mean(arrested):.0f} % | "
-                         f"{share} | {peak} |")  # fmt: skip
+                         f"{share} | {peak} | {speed} |")  # fmt: skip
     return "\n".join(lines)
 
 
