@@ -11,8 +11,9 @@ from the others, as ``train/evaluate.py`` does), then with each of ``PERTURBATIO
 every action it takes (in action units: the action space is [-1, 1] and a muscle's excitation
 is (a + 1) / 2, so an error of 0.05 is 2.5 % of full excitation), clipped to [-1, 1]. On one
 fall every agent gets the same error sequence, so the comparison is paired. Per agent and
-perturbation: the share of falls arrested, the share of its unperturbed arrests it keeps and
-the median peak wrist force of the falls it arrests.
+perturbation: the share of falls arrested, the share of its unperturbed arrests it keeps, the
+median peak wrist force of the falls it arrests and the median torso impact speed of the
+arrests it loses.
 
 A feedback policy (PPO, the strategies) sees what the error did and can correct it; the
 optimum's plans are open-loop torque histories fitted to the arrest's very edge.
@@ -33,6 +34,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 
 import numpy as np
 
+from agents.ppo import which_option
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import InputError, check_inputs, parse_cem
 from train.common.reports import write_rows
@@ -118,7 +120,8 @@ class Perturbed:
 def main(argv: list[str] | None = None) -> list[dict]:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("runs", nargs="*", help="run folders of train/ppo.py on ForwardFallElbow-v0")
-    p.add_argument("--which", default="final", help="the runs' final or best model")
+    p.add_argument("--which", type=which_option, default="final",
+                   help="the runs' final or best model")  # fmt: skip
     p.add_argument("--falls", type=int, default=48, help="falls of the envelope (>= 1)")
     p.add_argument("--config", default=str(ELBOW_CONFIG),
                    help="training distribution when no run is given")  # fmt: skip
@@ -159,7 +162,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
                     row(name, i, perturbation, run_episode(env, perturbed, options, i, name))
                 )
         print(f"{perturbation.label}: {time.perf_counter() - start:.0f} s", flush=True)
-    print(report(rows, [name for name in played]))
+    print(report(rows, list(played)))
     if args.out:
         out = Path(args.out)
         out.mkdir(parents=True, exist_ok=True)
