@@ -35,6 +35,7 @@ import fallenv  # noqa: F401 - before torch: sets the OpenMP wait policy first
 import numpy as np
 
 from agents.ppo import which_option
+from train.common.cloning import GROUP
 from train.common.config import DEFAULT_CONFIG, RUNS
 from train.common.evaluation import InputError, check_inputs, parse_cem
 from train.common.reports import write_rows
@@ -148,7 +149,7 @@ def main(argv: list[str] | None = None) -> list[dict]:
     policies, searched, _ = make_agents(env_id, runs, args.which,
                                         {"optimal": {"cem": cem}} if cem else None, True,
                                         env.config)  # fmt: skip
-    groups = [range(i, min(i + 24, len(falls))) for i in range(0, len(falls), 24)]
+    groups = [range(i, min(i + GROUP, len(falls))) for i in range(0, len(falls), GROUP)]
     start = time.perf_counter()
     played = play_agents(env, falls, policies, searched, groups, cache=Path(args.cache))
     rows = [row(name, i, PERTURBATIONS[0], e) for name, eps in played.items()
